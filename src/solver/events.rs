@@ -1,0 +1,164 @@
+//! Certified location of the first zero of a smooth function on [0, h].
+//!
+//! The search walks forward in steps that provably contain no zero: with `|g''| ≤ M2` and
+//! `|g'''| ≤ M3` on the window, Taylor's theorem bounds `g(s + δ)` from below by a quadratic
+//! and by a cubic; the step is the largest δ for which either bound stays positive. No zero
+//! can be stepped over, however close two are; near a simple zero the steps are Newton steps
+//! from below (quadratic convergence), near a tangency they shrink like sqrt(g).
+
+/// Value, first and second derivative of the guarded function at one point.
+pub type GuardJet = [f64; 3];
+
+/// Absolute tolerance on the location of a zero [s].
+pub const ROOT_TOLERANCE: f64 = 1e-14;
+
+const MAX_ITERATIONS: usize = 100_000;
+
+/// Sign of `g` just after the point, from its Taylor jet: the first nonzero of g, g', g''.
+pub fn sign_after(j: GuardJet) -> f64 {
+    for v in j {
+        if v != 0.0 {
+            return v.signum();
+        }
+    }
+    0.0
+}
+
+/// Largest δ ≥ 0 such that the Taylor lower bounds stay > 0 on (0, δ).
+fn safe_step(j: GuardJet, m2: f64, m3: f64) -> f64 {
+    let [g, g1, g2] = j;
+    if g < 0.0 {
+        return 0.0;
+    }
+    let dq = if m2 > 0.0 {
+        let root = (g1 * g1 + 2.0 * m2 * g).sqrt();
+        if g1 < 0.0 {
+            2.0 * g / (root - g1)
+        } else {
+            (g1 + root) / m2
+        }
+    } else if g1 < 0.0 {
+        g / -g1
+    } else {
+        f64::INFINITY
+    };
+    let dc = if g2 > 0.0 {
+        let d1 = if m3 > 0.0 {
+            1.5 * g2 / m3
+        } else {
+            f64::INFINITY
+        };
+        let disc = g1 * g1 - g * g2;
+        if g1 >= 0.0 || disc < 0.0 {
+            d1
+        } else {
+            d1.min(2.0 * g / (-g1 + disc.sqrt()))
+        }
+    } else {
+        0.0
+    };
+    dq.max(dc)
+}
+
+/// First zero of `g` in [0, h], where `g` is non-negative just after 0 unless it is returned
+/// as a zero at 0. `m2`, `m3` bound |g''| and |g'''| on [0, h]. `None`: no zero in [0, h].
+pub fn first_zero(g: impl Fn(f64) -> GuardJet, h: f64, m2: f64, m3: f64) -> Option<f64> {
+    let j0 = g(0.0);
+    if sign_after(j0) < 0.0 {
+        return Some(0.0);
+    }
+    let mut s = 0.0;
+    let mut jet = j0;
+    for _ in 0..MAX_ITERATIONS {
+        let mut d = safe_step(jet, m2, m3);
+        if s > 0.0 && d < ROOT_TOLERANCE {
+            // At a zero within rounding: polish once with Newton from below.
+            let [v, d1, _] = jet;
+            let t = if d1 < 0.0 { s + v / -d1 } else { s };
+            return (t <= h).then_some(t);
+        }
+        if d == 0.0 {
+            // Degenerate start (g, g', g'' all zero): take the smallest meaningful step.
+            d = ROOT_TOLERANCE;
+        }
+        if s + d > h {
+            // Certified: the lower bound stays positive beyond h.
+            return None;
+        }
+        if s + d == h {
+            let jh = g(h);
+            return (jh[0] <= 0.0).then(|| refine(&g, s, h));
+        }
+        let next = s + d;
+        let jn = g(next);
+        if jn[0] < 0.0 {
+            return Some(refine(&g, s, next));
+        }
+        if jn[0] == 0.0 {
+            return Some(next);
+        }
+        s = next;
+        jet = jn;
+    }
+    Some(s)
+}
+
+/// Zero of `g` in (lo, hi] with g(lo) > 0 ≥ g(hi): safeguarded Newton–bisection.
+fn refine(g: &impl Fn(f64) -> GuardJet, mut lo: f64, mut hi: f64) -> f64 {
+    let mut x = hi;
+    for _ in 0..200 {
+        if hi - lo <= ROOT_TOLERANCE {
+            break;
+        }
+        let [v, d1, _] = g(x);
+        if v > 0.0 {
+            lo = x;
+        } else {
+            hi = x;
+            if v == 0.0 {
+                return x;
+            }
+        }
+        let newton = if d1 != 0.0 { x - v / d1 } else { f64::NAN };
+        x = if newton > lo && newton < hi {
+            newton
+        } else {
+            0.5 * (lo + hi)
+        };
+    }
+    hi
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn finds_two_close_roots_of_a_parabola() {
+        // g = (s - 0.5)^2 - 1e-20: zeros 1e-10 apart around 0.5.
+        let g = |s: f64| [(s - 0.5).powi(2) - 1e-20, 2.0 * (s - 0.5), 2.0];
+        let r = first_zero(g, 1.0, 2.0, 0.0).unwrap_or(f64::NAN);
+        assert!((r - (0.5 - 1e-10)).abs() < 1e-14, "root {r}");
+    }
+
+    #[test]
+    fn reports_no_root_for_a_positive_tangency_free_function() {
+        let g = |s: f64| [2.0 + s.sin(), s.cos(), -s.sin()];
+        assert_eq!(first_zero(g, 10.0, 1.0, 1.0), None);
+    }
+
+    #[test]
+    fn starts_from_a_double_zero() {
+        // g = s^2 (1 - s): zero at 0 (excluded, g > 0 just after) and at 1.
+        let g = |s: f64| [s * s * (1.0 - s), 2.0 * s - 3.0 * s * s, 2.0 - 6.0 * s];
+        let r = first_zero(g, 2.0, 10.0, 6.0).unwrap_or(f64::NAN);
+        assert!((r - 1.0).abs() < 1e-13, "root {r}");
+    }
+
+    #[test]
+    fn sine_root_to_tolerance() {
+        let g = |s: f64| [s.sin(), s.cos(), -s.sin()];
+        let r = first_zero(|s| g(s + 0.1), 10.0, 1.0, 1.0).unwrap_or(f64::NAN);
+        assert!((r + 0.1 - std::f64::consts::PI).abs() < 1e-14, "root {r}");
+    }
+}

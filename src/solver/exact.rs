@@ -1,0 +1,165 @@
+//! Closed-form motion in one sliding mode: `ÿ + Ω² y = r(s)`, r a [`Signal`].
+//!
+//! `y(s) = y0 cos Ωs + v0 sin Ωs / Ω + y_poly(s) + c K_c(s) + d K_s(s)` with the zero-initial
+//! responses to the polynomial and harmonic parts written so that they stay accurate at and
+//! near the resonance ω = Ω (sinc forms instead of `1/(Ω² - ω²)`).
+
+use super::signal::Signal;
+
+/// One sliding segment starting at local time 0 with state (y0, v0).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SlideSegment {
+    /// Ω² = f [1/s²].
+    pub omega2: f64,
+    omega: f64,
+    /// Forcing r(s) [m/s²].
+    pub forcing: Signal,
+    y0: f64,
+    v0: f64,
+    /// Particular polynomial solution Y_p and its derivative at 0.
+    yp0: f64,
+    yp1: f64,
+}
+
+/// Position, velocity, acceleration, jerk and its derivative at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Motion {
+    /// y [m].
+    pub y: f64,
+    /// ẏ [m/s].
+    pub v: f64,
+    /// ÿ [m/s²].
+    pub a: f64,
+    /// d³y/dt³ [m/s³].
+    pub j: f64,
+    /// d⁴y/dt⁴ [m/s⁴].
+    pub s: f64,
+}
+
+impl SlideSegment {
+    /// A segment of `ÿ + omega2 y = forcing` from (y0, v0).
+    pub fn new(omega2: f64, forcing: Signal, y0: f64, v0: f64) -> Self {
+        let [yp0, yp1] = Self::poly_particular(omega2, &forcing.poly, 0.0);
+        Self {
+            omega2,
+            omega: omega2.sqrt(),
+            forcing,
+            y0,
+            v0,
+            yp0,
+            yp1,
+        }
+    }
+
+    /// Y_p(s) = p(s)/Ω² - p''(s)/Ω⁴ and its derivative (exact for a cubic p).
+    fn poly_particular(omega2: f64, p: &[f64; 4], s: f64) -> [f64; 2] {
+        let [p0, p1, p2, p3] = *p;
+        let val = p0 + s * (p1 + s * (p2 + s * p3));
+        let d1 = p1 + s * (2.0 * p2 + 3.0 * s * p3);
+        let d2 = 2.0 * p2 + 6.0 * s * p3;
+        let d3 = 6.0 * p3;
+        [
+            val / omega2 - d2 / (omega2 * omega2),
+            d1 / omega2 - d3 / (omega2 * omega2),
+        ]
+    }
+
+    /// Position and velocity at local time `s`.
+    pub fn state(&self, s: f64) -> (f64, f64) {
+        let m = self.motion(s);
+        (m.y, m.v)
+    }
+
+    /// Full motion jet at `s` (acceleration and higher from the equation of motion).
+    pub fn motion(&self, s: f64) -> Motion {
+        let w = self.omega;
+        let f = &self.forcing;
+        let [p0, p1, p2, p3] = f.poly;
+        let mut r = [
+            p0 + s * (p1 + s * (p2 + s * p3)),
+            p1 + s * (2.0 * p2 + 3.0 * s * p3),
+            2.0 * p2 + 6.0 * s * p3,
+        ];
+        let [yp, yp1] = Self::poly_particular(self.omega2, &f.poly, s);
+        let (sin_ws, cos_ws, one_minus_cos, harmonic) = if f.has_harmonic() {
+            let nu = f.omega;
+            let (sp, cp) = (0.5 * (w + nu) * s).sin_cos();
+            let half_diff = 0.5 * (w - nu) * s;
+            let (sm, cm) = half_diff.sin_cos();
+            let snc = if half_diff.abs() < 1e-4 {
+                1.0 - half_diff * half_diff / 6.0
+            } else {
+                sm / half_diff
+            };
+            let sin_ws = sp * cm + cp * sm;
+            let cos_ws = cp * cm - sp * sm;
+            let sin_nu = sp * cm - cp * sm;
+            let cos_nu = cp * cm + sp * sm;
+            // K_c = (cos νs - cos Ωs)/(Ω² - ν²), K_c' = (Ω sin Ωs - ν sin νs)/(Ω² - ν²)
+            let kc = s * sp * snc / (w + nu);
+            let kc1 = (w * s * cp * snc + sin_nu) / (w + nu);
+            // K_s = (Ω sin νs - ν sin Ωs)/(Ω(Ω² - ν²)), K_s' = ν K_c
+            let ks = (sin_ws - w * s * cp * snc) / (w * (w + nu));
+            let (c, d) = (f.cos_amplitude, f.sin_amplitude);
+            r[0] += c * cos_nu + d * sin_nu;
+            r[1] += nu * (-c * sin_nu + d * cos_nu);
+            r[2] -= nu * nu * (c * cos_nu + d * sin_nu);
+            let hy = c * kc + d * ks;
+            let hv = c * kc1 + d * nu * kc;
+            (sin_ws, cos_ws, 1.0 - cos_ws, (hy, hv))
+        } else {
+            let (sh, ch) = (0.5 * w * s).sin_cos();
+            let omc = 2.0 * sh * sh;
+            (2.0 * sh * ch, 1.0 - omc, omc, (0.0, 0.0))
+        };
+        let y =
+            self.y0 * cos_ws + self.v0 * sin_ws / w + (yp - self.yp0) + self.yp0 * one_minus_cos
+                - self.yp1 * sin_ws / w
+                + harmonic.0;
+        let v = -self.y0 * w * sin_ws
+            + self.v0 * cos_ws
+            + (yp1 - self.yp1)
+            + self.yp0 * w * sin_ws
+            + self.yp1 * one_minus_cos
+            + harmonic.1;
+        let a = r[0] - self.omega2 * y;
+        let j = r[1] - self.omega2 * v;
+        Motion {
+            y,
+            v,
+            a,
+            j,
+            s: r[2] - self.omega2 * a,
+        }
+    }
+
+    /// The motion jet at s = 0, without trigonometry.
+    pub fn initial_motion(&self) -> Motion {
+        let f = &self.forcing;
+        let r = [
+            f.poly[0] + f.cos_amplitude,
+            f.poly[1] + f.omega * f.sin_amplitude,
+            2.0 * f.poly[2] - f.omega * f.omega * f.cos_amplitude,
+        ];
+        let a = r[0] - self.omega2 * self.y0;
+        Motion {
+            y: self.y0,
+            v: self.v0,
+            a,
+            j: r[1] - self.omega2 * self.v0,
+            s: r[2] - self.omega2 * a,
+        }
+    }
+
+    /// Bounds of |ÿ|, |d³y/dt³| and |d⁴y/dt⁴| over [0, h] (for certified event location),
+    /// from the energy bound `sqrt(v² + Ω² ỹ²) ≤ sqrt(v0² + Ω² ỹ0²) + h max|r̃|` about
+    /// ỹ = y - p0/Ω².
+    pub fn motion_bounds(&self, h: f64) -> (f64, f64, f64) {
+        let b = self.forcing.bounds(h, true);
+        let w = self.omega;
+        let yt0 = self.y0 - self.forcing.poly[0] / self.omega2;
+        let energy = (self.v0 * self.v0 + self.omega2 * yt0 * yt0).sqrt() + h * b[0];
+        let acc = b[0] + w * energy;
+        (acc, b[1] + self.omega2 * energy, b[2] + self.omega2 * acc)
+    }
+}

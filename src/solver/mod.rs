@@ -1,0 +1,16 @@
+//! Nonsmooth integration of the two-mode equation with stick: modes, certified events,
+//! closed-form motion, the paper's RK4 for comparison. Knows the model's coefficients, not FMI.
+
+mod events;
+mod exact;
+mod mode;
+mod signal;
+mod simulator;
+mod state;
+
+pub use events::{first_zero, sign_after, GuardJet, ROOT_TOLERANCE};
+pub use exact::{Motion, SlideSegment};
+pub use mode::{Method, Mode, StickRule};
+pub use signal::{Jet, Signal};
+pub use simulator::{Advance, Event, EventKind, Outputs, Simulator, SolverOptions};
+pub use state::{Excitation, ExcitationSource, InputTrajectory, SolverState};

@@ -1,0 +1,854 @@
+//! The simulator: advances a [`SolverState`] through its events to any time.
+
+use serde::{Deserialize, Serialize};
+
+use super::events::{first_zero, sign_after, GuardJet};
+use super::exact::SlideSegment;
+use super::{
+    Excitation, ExcitationSource, InputTrajectory, Method, Mode, Signal, SolverState, StickRule,
+};
+use crate::model::{
+    isolation_rate_db, Coefficients, ContactForces, Loading, ModeCoefficients, ModelError,
+    Parameters, SlidingDirection, StaticLine,
+};
+
+/// Choices of the numerical method and the stick rule.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SolverOptions {
+    /// Integration method.
+    pub method: Method,
+    /// Stick rule at ẏ = 0.
+    pub stick_rule: StickRule,
+    /// Integrate friction energy and displacement statistics (isolation rate).
+    pub track_statistics: bool,
+    /// Stop `advance_to` at the exact time a normal force turns negative while sliding.
+    pub stop_at_contact_loss: bool,
+}
+
+impl Default for SolverOptions {
+    fn default() -> Self {
+        Self {
+            method: Method::Exact,
+            stick_rule: StickRule::Band,
+            track_statistics: true,
+            stop_at_contact_loss: false,
+        }
+    }
+}
+
+/// What made the mode change.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum EventKind {
+    /// Ẏ_b reached zero while sliding.
+    VelocityZero,
+    /// The forcing left the stick region.
+    StickExit,
+}
+
+/// One mode switch.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Event {
+    /// Event time [s].
+    pub time: f64,
+    /// Cause.
+    pub kind: EventKind,
+    /// Mode before.
+    pub from: Mode,
+    /// Mode after.
+    pub to: Mode,
+    /// Bolster displacement at the event [m].
+    pub bolster_displacement: f64,
+}
+
+/// How an advance ended.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum Advance {
+    /// The target time was reached.
+    Completed,
+    /// A normal force turned negative (only with `stop_at_contact_loss`); the state is at `time`.
+    ContactLost {
+        /// Exact time of the loss of contact [s].
+        time: f64,
+    },
+}
+
+/// Every derived quantity at the current time.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Outputs {
+    /// Time [s].
+    pub time: f64,
+    /// Y_b relative to the side frame [m].
+    pub bolster_displacement: f64,
+    /// Ẏ_b [m/s].
+    pub bolster_velocity: f64,
+    /// Ÿ_b [m/s²] (0 while stuck).
+    pub bolster_acceleration: f64,
+    /// Y_w = Γ Y_b [m] (constraints 1a, 1b).
+    pub wedge_vertical_displacement: f64,
+    /// X_w = tan γ Y_w [m] (1a).
+    pub wedge_horizontal_displacement: f64,
+    /// Contact forces on one wedge (while stuck: the midpoint of the admissible set).
+    pub forces: ContactForces,
+    /// Vertical force of the suspension on the side frame, + down [N].
+    pub force_on_side_frame: f64,
+    /// Energy dissipated by friction [J].
+    pub friction_energy: f64,
+    /// Stuck.
+    pub sticking: bool,
+    /// Stick intervals entered.
+    pub stick_count: u64,
+    /// +1 up, -1 down, 0 stuck.
+    pub sliding_direction: i32,
+    /// A normal force is negative.
+    pub contact_lost: bool,
+    /// Side-frame displacement Y_s [m].
+    pub excitation_displacement: f64,
+    /// Side-frame velocity [m/s].
+    pub excitation_velocity: f64,
+    /// Side-frame acceleration [m/s²].
+    pub excitation_acceleration: f64,
+    /// External force on the bolster [N].
+    pub bolster_external_force: f64,
+    /// Eq (22) over the completed periods, RMS about the mean [dB].
+    pub isolation_rate: f64,
+    /// Eq (22) over the completed periods, RMS including the static offset [dB].
+    pub isolation_rate_with_offset: f64,
+    /// Completed excitation periods.
+    pub completed_periods: u64,
+}
+
+/// Events allowed in one call of `advance_to` before it is declared Zeno.
+pub const MAX_EVENTS_PER_ADVANCE: u64 = 1_000_000;
+
+/// Gauss–Legendre 6-point nodes and weights on [-1, 1].
+const GL6: [(f64, f64); 6] = [
+    (-0.932_469_514_203_152_1, 0.171_324_492_379_170_35),
+    (-0.661_209_386_466_264_5, 0.360_761_573_048_138_6),
+    (-0.238_619_186_083_196_9, 0.467_913_934_572_691_04),
+    (0.238_619_186_083_196_9, 0.467_913_934_572_691_04),
+    (0.661_209_386_466_264_5, 0.360_761_573_048_138_6),
+    (0.932_469_514_203_152_1, 0.171_324_492_379_170_35),
+];
+
+enum Piece {
+    ToEnd,
+    Event(Event),
+    ContactLost(f64),
+}
+
+/// Guards of the stick mode: each must stay ≥ 0; at most 8 (Coulomb pairs).
+struct StickGuards {
+    signals: [Signal; 8],
+    exit: [Option<SlidingDirection>; 8],
+    len: usize,
+}
+
+/// The friction-wedge suspension in time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Simulator {
+    params: Parameters,
+    coefficients: Coefficients,
+    options: SolverOptions,
+    excitation: Excitation,
+    state: SolverState,
+}
+
+impl Simulator {
+    /// Validates everything and puts the system at its initial state at t = 0.
+    pub fn new(
+        params: Parameters,
+        excitation: Excitation,
+        options: SolverOptions,
+        initial_displacement: f64,
+        initial_velocity: f64,
+    ) -> Result<Self, ModelError> {
+        let coefficients = Coefficients::for_parameters(&params)?;
+        if !(excitation.amplitude.is_finite() && excitation.amplitude >= 0.0) {
+            return Err(ModelError::invalid(
+                "excitation_amplitude",
+                excitation.amplitude,
+                "finite and ≥ 0",
+            ));
+        }
+        if !(excitation.frequency.is_finite() && excitation.frequency >= 0.0) {
+            return Err(ModelError::invalid(
+                "excitation_frequency",
+                excitation.frequency,
+                "finite and ≥ 0",
+            ));
+        }
+        if !initial_displacement.is_finite() {
+            return Err(ModelError::invalid(
+                "initial_bolster_displacement",
+                initial_displacement,
+                "a finite number",
+            ));
+        }
+        if !initial_velocity.is_finite() {
+            return Err(ModelError::invalid(
+                "initial_bolster_velocity",
+                initial_velocity,
+                "a finite number",
+            ));
+        }
+        let mut sim = Self {
+            params,
+            coefficients,
+            options,
+            excitation,
+            state: SolverState::initial(initial_displacement, initial_velocity),
+        };
+        sim.state.mode = if initial_velocity > 0.0 {
+            Mode::Slide(SlidingDirection::Up)
+        } else if initial_velocity < 0.0 {
+            Mode::Slide(SlidingDirection::Down)
+        } else {
+            sim.decide(initial_displacement, 0.0)
+        };
+        sim.state.fresh_start = initial_velocity == 0.0;
+        if sim.state.mode == Mode::Stick {
+            sim.state.stick_count = 1;
+        }
+        Ok(sim)
+    }
+
+    /// The parameters.
+    pub fn parameters(&self) -> &Parameters {
+        &self.params
+    }
+
+    /// The coefficients of both sliding modes.
+    pub fn coefficients(&self) -> &Coefficients {
+        &self.coefficients
+    }
+
+    /// The excitation.
+    pub fn excitation(&self) -> &Excitation {
+        &self.excitation
+    }
+
+    /// The options.
+    pub fn options(&self) -> &SolverOptions {
+        &self.options
+    }
+
+    /// The state.
+    pub fn state(&self) -> &SolverState {
+        &self.state
+    }
+
+    /// Replaces the state (restoring a saved one); rejects non-finite values.
+    pub fn set_state(&mut self, state: SolverState) -> Result<(), ModelError> {
+        let finite = [
+            state.time,
+            state.bolster_displacement,
+            state.bolster_velocity,
+            state.friction_energy,
+            state.integral_displacement,
+            state.integral_displacement_squared,
+            state.period_integral_displacement,
+            state.period_integral_displacement_squared,
+            state.inputs.reference_time,
+        ]
+        .iter()
+        .all(|v| v.is_finite());
+        if !finite {
+            return Err(ModelError::other(
+                "state",
+                "the state holds a non-finite value",
+            ));
+        }
+        self.state = state;
+        Ok(())
+    }
+
+    /// Sets the host inputs for the coming advance.
+    pub fn set_inputs(&mut self, inputs: InputTrajectory) {
+        self.state.inputs = inputs;
+    }
+
+    /// Advances to `t_end` through every event, calling `on_event` for each mode switch.
+    pub fn advance_to(
+        &mut self,
+        t_end: f64,
+        on_event: &mut dyn FnMut(&Event),
+    ) -> Result<Advance, ModelError> {
+        if !t_end.is_finite() || t_end < self.state.time {
+            return Err(ModelError::invalid(
+                "time",
+                t_end,
+                "finite and ≥ the current time",
+            ));
+        }
+        let mut events = 0u64;
+        while self.state.time < t_end {
+            let t_a = self.state.time;
+            let (t_b, boundary) = match self.next_period_boundary() {
+                Some(tp) if tp <= t_end && tp > t_a => (tp, true),
+                _ => (t_end, false),
+            };
+            let piece = match self.options.method {
+                Method::Exact => match self.state.mode {
+                    Mode::Slide(dir) => self.slide_piece(dir, t_a, t_b - t_a),
+                    Mode::Stick => self.stick_piece(t_a, t_b - t_a),
+                },
+                Method::PaperRk4 => self.rk4_piece(t_a, t_b),
+            };
+            match piece {
+                Piece::ToEnd => {
+                    self.state.time = t_b;
+                    if boundary {
+                        self.state.completed_periods += 1;
+                        self.state.period_integral_displacement = self.state.integral_displacement;
+                        self.state.period_integral_displacement_squared =
+                            self.state.integral_displacement_squared;
+                    }
+                }
+                Piece::Event(e) => {
+                    events += 1;
+                    on_event(&e);
+                    if events > MAX_EVENTS_PER_ADVANCE {
+                        return Err(ModelError::other(
+                            "time",
+                            format!(
+                                "more than {MAX_EVENTS_PER_ADVANCE} mode switches before t = {t_end}: \
+                                 the motion is Zeno (accumulating events) at t = {}",
+                                self.state.time
+                            ),
+                        ));
+                    }
+                }
+                Piece::ContactLost(t) => return Ok(Advance::ContactLost { time: t }),
+            }
+        }
+        Ok(Advance::Completed)
+    }
+
+    fn next_period_boundary(&self) -> Option<f64> {
+        let e = &self.excitation;
+        if !self.options.track_statistics
+            || e.source != ExcitationSource::InternalHarmonic
+            || e.frequency <= 0.0
+        {
+            return None;
+        }
+        Some((self.state.completed_periods + 1) as f64 / e.frequency)
+    }
+
+    /// Side-frame acceleration Ÿ_s as a signal in local time from `t`.
+    fn base_acceleration(&self, t: f64) -> Signal {
+        match self.excitation.source {
+            ExcitationSource::InternalHarmonic => {
+                let w = self.excitation.angular_frequency();
+                Signal {
+                    omega: w,
+                    cos_amplitude: -self.excitation.amplitude * w * w,
+                    sin_amplitude: 0.0,
+                    poly: [0.0; 4],
+                }
+                .shifted(t)
+            }
+            ExcitationSource::Inputs => {
+                let i = &self.state.inputs;
+                i.side_frame_acceleration.shifted(t - i.reference_time)
+            }
+        }
+    }
+
+    /// External bolster force as a signal in local time from `t`.
+    fn external_force(&self, t: f64) -> Signal {
+        let i = &self.state.inputs;
+        i.bolster_external_force.shifted(t - i.reference_time)
+    }
+
+    /// r(s) of `Ÿ_b + f Y_b = r` in the mode `dir`, with the base acceleration and force signals.
+    fn mode_forcing(&self, dir: SlidingDirection, t: f64) -> (Signal, Signal, Signal) {
+        let m = self.coefficients.mode(dir);
+        let acc = self.base_acceleration(t);
+        let force = self.external_force(t);
+        let mut r = Signal::combine(-m.l, &acc, m.e, &force);
+        r.poly[0] += -m.h - m.l * self.params.gravity;
+        (r, acc, force)
+    }
+
+    /// Ÿ_b the law of `dir` would give at rest at `y`, as a signal from `t`.
+    fn acceleration_at_rest(&self, dir: SlidingDirection, y: f64, t: f64) -> Signal {
+        let (mut r, _, _) = self.mode_forcing(dir, t);
+        r.poly[0] -= self.coefficients.mode(dir).f * y;
+        r
+    }
+
+    /// The band decision at rest: (up admissible, down admissible, a⁺, a⁻).
+    fn band_choice(&self, y: f64, t: f64) -> Mode {
+        let up = self
+            .acceleration_at_rest(SlidingDirection::Up, y, t)
+            .jet(0.0);
+        let down = self
+            .acceleration_at_rest(SlidingDirection::Down, y, t)
+            .jet(0.0);
+        let up_ok = sign_after([up[0], up[1], up[2]]) > 0.0;
+        let down_ok = sign_after([down[0], down[1], down[2]]) < 0.0;
+        match (up_ok, down_ok) {
+            (true, true) => {
+                // Only possible with a tensile normal force (contact lost): take the stronger.
+                if up[0].abs() >= down[0].abs() {
+                    Mode::Slide(SlidingDirection::Up)
+                } else {
+                    Mode::Slide(SlidingDirection::Down)
+                }
+            }
+            (true, false) => Mode::Slide(SlidingDirection::Up),
+            (false, true) => Mode::Slide(SlidingDirection::Down),
+            (false, false) => Mode::Stick,
+        }
+    }
+
+    /// The direction to slide in when the stick is left at `t`.
+    fn exit_direction(&self, y: f64, t: f64) -> SlidingDirection {
+        match self.band_choice(y, t) {
+            Mode::Slide(d) => d,
+            Mode::Stick => {
+                let up = self
+                    .acceleration_at_rest(SlidingDirection::Up, y, t)
+                    .value(0.0);
+                let down = self
+                    .acceleration_at_rest(SlidingDirection::Down, y, t)
+                    .value(0.0);
+                if up + down > 0.0 {
+                    SlidingDirection::Up
+                } else {
+                    SlidingDirection::Down
+                }
+            }
+        }
+    }
+
+    /// The mode after ẏ = 0 at (y, t).
+    fn decide(&self, y: f64, t: f64) -> Mode {
+        let band = self.band_choice(y, t);
+        match self.options.stick_rule {
+            StickRule::Band => band,
+            StickRule::Coulomb => {
+                let g = self.stick_guards(y, t);
+                let admissible = g.signals[..g.len].iter().all(|s| {
+                    let j = s.jet(0.0);
+                    sign_after([j[0], j[1], j[2]]) >= 0.0
+                });
+                if admissible {
+                    Mode::Stick
+                } else {
+                    Mode::Slide(self.exit_direction(y, t))
+                }
+            }
+        }
+    }
+
+    /// The functions that must stay ≥ 0 while stuck at `y`, as signals from `t`.
+    fn stick_guards(&self, y: f64, t: f64) -> StickGuards {
+        let mut g = StickGuards {
+            signals: [Signal::default(); 8],
+            exit: [None; 8],
+            len: 0,
+        };
+        match self.options.stick_rule {
+            StickRule::Band => {
+                let up = self.acceleration_at_rest(SlidingDirection::Up, y, t);
+                let down = self.acceleration_at_rest(SlidingDirection::Down, y, t);
+                g.signals[0] = Signal::combine(-1.0, &up, 0.0, &Signal::default());
+                g.exit[0] = Some(SlidingDirection::Up);
+                g.signals[1] = down;
+                g.exit[1] = Some(SlidingDirection::Down);
+                g.len = 2;
+            }
+            StickRule::Coulomb => {
+                // Each inequality a + b F_b ≤ 0 has a affine in (Ÿ_s, F), b constant.
+                let load = |acc: f64, force: f64| Loading {
+                    bolster_displacement: y,
+                    side_frame_acceleration: acc,
+                    bolster_external_force: force,
+                };
+                let base = StaticLine::new(&self.params, &load(0.0, 0.0)).coulomb_inequalities();
+                let d_acc = StaticLine::new(&self.params, &load(1.0, 0.0)).coulomb_inequalities();
+                let d_force = StaticLine::new(&self.params, &load(0.0, 1.0)).coulomb_inequalities();
+                let acc = self.base_acceleration(t);
+                let force = self.external_force(t);
+                // a_k(s) as a signal: k0 + kA Ÿ_s(s) + kF F(s); dividing by b gives the bound.
+                let bound = |k: usize, scale: f64| {
+                    let mut s = Signal::combine(
+                        scale * (d_acc[k][0] - base[k][0]),
+                        &acc,
+                        scale * (d_force[k][0] - base[k][0]),
+                        &force,
+                    );
+                    s.poly[0] += scale * base[k][0];
+                    s
+                };
+                let mut push = |s: Signal| {
+                    if g.len < g.signals.len() {
+                        g.signals[g.len] = s;
+                        g.len += 1;
+                    }
+                };
+                for i in 0..4 {
+                    let bi = base[i][1];
+                    if bi == 0.0 {
+                        push(bound(i, -1.0));
+                        continue;
+                    }
+                    if bi > 0.0 {
+                        continue;
+                    }
+                    // lower bound F_b ≥ -a_i/b_i; pair with every upper bound F_b ≤ -a_j/b_j
+                    for j in 0..4 {
+                        let bj = base[j][1];
+                        if bj > 0.0 {
+                            let upper = bound(j, -1.0 / bj);
+                            let lower = bound(i, -1.0 / bi);
+                            push(Signal::combine(1.0, &upper, -1.0, &lower));
+                        }
+                    }
+                }
+            }
+        }
+        g
+    }
+
+    fn slide_piece(&mut self, dir: SlidingDirection, t_a: f64, h: f64) -> Piece {
+        let m = *self.coefficients.mode(dir);
+        let (r, acc, force) = self.mode_forcing(dir, t_a);
+        let y0 = self.state.bolster_displacement;
+        let v0 = self.state.bolster_velocity;
+        let seg = SlideSegment::new(m.f, r, y0, v0);
+        let sgn = dir.sign();
+        let (amax, jmax, smax) = seg.motion_bounds(h);
+        let fresh = self.state.fresh_start;
+        let start: GuardJet = if fresh {
+            let a = self.acceleration_at_rest(dir, y0, t_a).jet(0.0);
+            let g1 = (sgn * a[0]).max(0.0);
+            [
+                0.0,
+                g1,
+                if g1 == 0.0 {
+                    (sgn * a[1]).max(0.0)
+                } else {
+                    sgn * a[1]
+                },
+            ]
+        } else {
+            let mo = seg.initial_motion();
+            [sgn * mo.v, sgn * mo.a, sgn * mo.j]
+        };
+        let vel = |s: f64| {
+            if s == 0.0 {
+                start
+            } else {
+                let mo = seg.motion(s);
+                [sgn * mo.v, sgn * mo.a, sgn * mo.j]
+            }
+        };
+        let mut zero = first_zero(vel, h, jmax, smax).map(|s| (s, false));
+        if self.options.stop_at_contact_loss {
+            let ab = acc.bounds(h, false);
+            let fb = force.bounds(h, false);
+            for law in [m.normal_side_frame, m.normal_bolster] {
+                let g = self.params.gravity;
+                let normal = |s: f64| {
+                    let mo = seg.motion(s);
+                    let aj = acc.jet(s);
+                    let fj = force.jet(s);
+                    [
+                        law[0] * mo.y + law[1] * (g + aj[0]) + law[2] * fj[0] + law[3],
+                        law[0] * mo.v + law[1] * aj[1] + law[2] * fj[1],
+                        law[0] * mo.a + law[1] * aj[2] + law[2] * fj[2],
+                    ]
+                };
+                let m2 = law[0].abs() * amax + law[1].abs() * ab[2] + law[2].abs() * fb[2];
+                let m3 = law[0].abs() * jmax + law[1].abs() * ab[3] + law[2].abs() * fb[3];
+                if let Some(s) = first_zero(normal, h, m2, m3) {
+                    if zero.is_none_or(|(z, _)| s < z) {
+                        zero = Some((s, true));
+                    }
+                }
+            }
+        }
+        let end = zero.map_or(h, |(s, _)| s);
+        if self.options.track_statistics {
+            self.accumulate_slide(&m, &seg, &acc, &force, end);
+        }
+        let (y, v) = seg.state(end);
+        self.state.bolster_displacement = y;
+        self.state.fresh_start = fresh && end == 0.0;
+        match zero {
+            None => {
+                self.state.bolster_velocity = v;
+                Piece::ToEnd
+            }
+            Some((s, true)) => {
+                self.state.bolster_velocity = v;
+                self.state.time = t_a + s;
+                Piece::ContactLost(t_a + s)
+            }
+            Some((s, false)) => {
+                let t = t_a + s;
+                self.state.bolster_velocity = 0.0;
+                self.state.time = t;
+                let to = self.decide(y, t);
+                Piece::Event(self.switch(EventKind::VelocityZero, to, t, y))
+            }
+        }
+    }
+
+    fn switch(&mut self, kind: EventKind, to: Mode, t: f64, y: f64) -> Event {
+        let from = self.state.mode;
+        self.state.mode = to;
+        self.state.event_count += 1;
+        self.state.bolster_velocity = 0.0;
+        self.state.fresh_start = to != Mode::Stick;
+        if to == Mode::Stick {
+            self.state.stick_count += 1;
+        }
+        Event {
+            time: t,
+            kind,
+            from,
+            to,
+            bolster_displacement: y,
+        }
+    }
+
+    fn stick_piece(&mut self, t_a: f64, h: f64) -> Piece {
+        let y = self.state.bolster_displacement;
+        if self.options.stop_at_contact_loss && self.stuck_forces(y, t_a).contact_lost() {
+            return Piece::ContactLost(t_a);
+        }
+        let guards = self.stick_guards(y, t_a);
+        let mut first: Option<(f64, usize)> = None;
+        for (k, sig) in guards.signals[..guards.len].iter().enumerate() {
+            let b = sig.bounds(h, false);
+            let jet = |s: f64| {
+                let j = sig.jet(s);
+                [j[0], j[1], j[2]]
+            };
+            if let Some(s) = first_zero(jet, h, b[2], b[3]) {
+                if first.is_none_or(|(z, _)| s < z) {
+                    first = Some((s, k));
+                }
+            }
+        }
+        let end = first.map_or(h, |(s, _)| s);
+        if self.options.track_statistics {
+            self.state.integral_displacement += y * end;
+            self.state.integral_displacement_squared += y * y * end;
+        }
+        match first {
+            None => Piece::ToEnd,
+            Some((s, k)) => {
+                let t = t_a + s;
+                self.state.time = t;
+                let dir = guards.exit[k].unwrap_or_else(|| self.exit_direction(y, t));
+                Piece::Event(self.switch(EventKind::StickExit, Mode::Slide(dir), t, y))
+            }
+        }
+    }
+
+    /// Adds friction energy and displacement integrals over [0, len] of a slide.
+    fn accumulate_slide(
+        &mut self,
+        m: &ModeCoefficients,
+        seg: &SlideSegment,
+        acc: &Signal,
+        force: &Signal,
+        len: f64,
+    ) {
+        if len <= 0.0 {
+            return;
+        }
+        let fastest = seg.omega2.sqrt().max(acc.omega.abs());
+        let subs = ((len * fastest / 0.5).ceil() as usize).clamp(1, 1 << 20);
+        let width = len / subs as f64;
+        let g = self.params.gravity;
+        let (mut e, mut iy, mut iy2) = (0.0, 0.0, 0.0);
+        for k in 0..subs {
+            let mid = (k as f64 + 0.5) * width;
+            for (x, w) in GL6 {
+                let s = mid + 0.5 * width * x;
+                let (y, v) = seg.state(s);
+                let q = g + acc.value(s);
+                let p = v.abs()
+                    * ModeCoefficients::eval(&m.friction_power_per_speed, y, q, force.value(s));
+                e += w * p;
+                iy += w * y;
+                iy2 += w * y * y;
+            }
+        }
+        let half = 0.5 * width;
+        self.state.friction_energy += half * e;
+        self.state.integral_displacement += half * iy;
+        self.state.integral_displacement_squared += half * iy2;
+    }
+
+    /// The paper's method: classical RK4 with a fixed step of 0.001 in τ = ω0 t; a mode switch
+    /// when ẏ changes sign within a step, applied at its end (first order at events).
+    fn rk4_piece(&mut self, t_a: f64, t_b: f64) -> Piece {
+        let dt = 0.001 / self.params.natural_angular_frequency();
+        let steps = ((t_b - t_a) / dt).ceil().max(1.0) as u64;
+        let h = (t_b - t_a) / steps as f64;
+        for k in 0..steps {
+            let t0 = t_a + k as f64 * h;
+            let t1 = if k + 1 == steps {
+                t_b
+            } else {
+                t_a + (k + 1) as f64 * h
+            };
+            let y0 = self.state.bolster_displacement;
+            let dir = match self.state.mode {
+                Mode::Slide(dir) => dir,
+                Mode::Stick => match self.decide(y0, t0) {
+                    Mode::Slide(dir) => {
+                        self.state.time = t0;
+                        return Piece::Event(self.switch(
+                            EventKind::StickExit,
+                            Mode::Slide(dir),
+                            t0,
+                            y0,
+                        ));
+                    }
+                    Mode::Stick => {
+                        if self.options.track_statistics {
+                            self.state.integral_displacement += y0 * (t1 - t0);
+                            self.state.integral_displacement_squared += y0 * y0 * (t1 - t0);
+                        }
+                        self.state.time = t1;
+                        continue;
+                    }
+                },
+            };
+            let m = *self.coefficients.mode(dir);
+            let (r, acc, force) = self.mode_forcing(dir, t0);
+            let hk = t1 - t0;
+            let f = |s: f64, y: f64| r.value(s) - m.f * y;
+            let v0 = self.state.bolster_velocity;
+            let k1 = (v0, f(0.0, y0));
+            let k2 = (v0 + 0.5 * hk * k1.1, f(0.5 * hk, y0 + 0.5 * hk * k1.0));
+            let k3 = (v0 + 0.5 * hk * k2.1, f(0.5 * hk, y0 + 0.5 * hk * k2.0));
+            let k4 = (v0 + hk * k3.1, f(hk, y0 + hk * k3.0));
+            let y1 = y0 + hk / 6.0 * (k1.0 + 2.0 * k2.0 + 2.0 * k3.0 + k4.0);
+            let v1 = v0 + hk / 6.0 * (k1.1 + 2.0 * k2.1 + 2.0 * k3.1 + k4.1);
+            if self.options.track_statistics {
+                let g = self.params.gravity;
+                let law = m.friction_power_per_speed;
+                let power = |s: f64, y: f64, v: f64| {
+                    v.abs() * ModeCoefficients::eval(&law, y, g + acc.value(s), force.value(s))
+                };
+                self.state.friction_energy += 0.5 * hk * (power(0.0, y0, v0) + power(hk, y1, v1));
+                self.state.integral_displacement += 0.5 * hk * (y0 + y1);
+                self.state.integral_displacement_squared += 0.5 * hk * (y0 * y0 + y1 * y1);
+            }
+            self.state.bolster_displacement = y1;
+            self.state.time = t1;
+            self.state.fresh_start = false;
+            if dir.sign() * v1 > 0.0 {
+                self.state.bolster_velocity = v1;
+                continue;
+            }
+            self.state.bolster_velocity = 0.0;
+            let to = self.decide(y1, t1);
+            if to != Mode::Slide(dir) {
+                return Piece::Event(self.switch(EventKind::VelocityZero, to, t1, y1));
+            }
+        }
+        self.state.time = t_b;
+        Piece::ToEnd
+    }
+
+    fn loading(&self, y: f64, t: f64) -> Loading {
+        Loading {
+            bolster_displacement: y,
+            side_frame_acceleration: self.base_acceleration(t).value(0.0),
+            bolster_external_force: self.external_force(t).value(0.0),
+        }
+    }
+
+    fn stuck_forces(&self, y: f64, t: f64) -> ContactForces {
+        StaticLine::new(&self.params, &self.loading(y, t)).stuck_forces()
+    }
+
+    /// Every output at the current time.
+    pub fn outputs(&self) -> Outputs {
+        let s = &self.state;
+        let p = &self.params;
+        let t = s.time;
+        let y = s.bolster_displacement;
+        let load = self.loading(y, t);
+        let (forces, acc) = match s.mode {
+            Mode::Slide(dir) => {
+                let m = self.coefficients.mode(dir);
+                let q = load.apparent_gravity(p);
+                (
+                    ContactForces::sliding(p, m, &load),
+                    ModeCoefficients::eval(&m.acceleration, y, q, load.bolster_external_force),
+                )
+            }
+            Mode::Stick => (self.stuck_forces(y, t), 0.0),
+        };
+        let [yd, vd, ad] = match self.excitation.source {
+            ExcitationSource::InternalHarmonic => self.excitation.harmonic_motion(t),
+            ExcitationSource::Inputs => {
+                let i = &s.inputs;
+                let dt = t - i.reference_time;
+                [
+                    i.side_frame_displacement.value(dt),
+                    i.side_frame_velocity.value(dt),
+                    i.side_frame_acceleration.value(dt),
+                ]
+            }
+        };
+        let gam = p.wedge_displacement_ratio();
+        let (iso, iso_offset) = self.isolation_rates();
+        Outputs {
+            time: t,
+            bolster_displacement: y,
+            bolster_velocity: s.bolster_velocity,
+            bolster_acceleration: acc,
+            wedge_vertical_displacement: gam * y,
+            wedge_horizontal_displacement: p.side_frame_angle.tan() * gam * y,
+            forces,
+            force_on_side_frame: forces.force_on_side_frame(p, y),
+            friction_energy: s.friction_energy,
+            sticking: s.mode == Mode::Stick,
+            stick_count: s.stick_count,
+            sliding_direction: s.mode.sign(),
+            contact_lost: forces.contact_lost(),
+            excitation_displacement: yd,
+            excitation_velocity: vd,
+            excitation_acceleration: ad,
+            bolster_external_force: load.bolster_external_force,
+            isolation_rate: iso,
+            isolation_rate_with_offset: iso_offset,
+            completed_periods: s.completed_periods,
+        }
+    }
+
+    /// Eq (22) over the completed periods: (about the mean, with the static offset) [dB];
+    /// 0 before the first period completes, clamped at -300 dB for a motionless response.
+    fn isolation_rates(&self) -> (f64, f64) {
+        let s = &self.state;
+        let e = &self.excitation;
+        if s.completed_periods == 0 || e.frequency <= 0.0 || e.amplitude <= 0.0 {
+            return (0.0, 0.0);
+        }
+        let p = &self.params;
+        let w0 = p.natural_angular_frequency();
+        let scale = w0 * w0 / p.gravity;
+        let duration = s.completed_periods as f64 / e.frequency;
+        let mean = s.period_integral_displacement / duration;
+        let mean_square = s.period_integral_displacement_squared / duration;
+        let a = scale * e.amplitude;
+        let psi = e.angular_frequency() / w0;
+        let db = |rms: f64| isolation_rate_db(scale * rms, a, psi).max(-300.0);
+        (
+            db((mean_square - mean * mean).max(0.0).sqrt()),
+            db(mean_square.max(0.0).sqrt()),
+        )
+    }
+}

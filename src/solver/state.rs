@@ -1,0 +1,122 @@
+//! The solver's state: plain data, serde — this is the FMU state.
+
+use serde::{Deserialize, Serialize};
+
+use super::{Mode, Signal};
+
+/// Where the side-frame motion comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum ExcitationSource {
+    /// `Y_s = A cos(2π f t)` (eq 8).
+    #[default]
+    InternalHarmonic,
+    /// The host's side-frame acceleration input, polynomial over each step.
+    Inputs,
+}
+
+/// The base excitation.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Excitation {
+    /// Source of the side-frame motion.
+    pub source: ExcitationSource,
+    /// Amplitude A of the internal harmonic [m].
+    pub amplitude: f64,
+    /// Frequency f of the internal harmonic [Hz].
+    pub frequency: f64,
+}
+
+impl Default for Excitation {
+    fn default() -> Self {
+        Self {
+            source: ExcitationSource::InternalHarmonic,
+            amplitude: 0.015,
+            frequency: 7.0,
+        }
+    }
+}
+
+impl Excitation {
+    /// Angular frequency ω = 2π f [rad/s].
+    pub fn angular_frequency(&self) -> f64 {
+        2.0 * std::f64::consts::PI * self.frequency
+    }
+
+    /// Side-frame displacement, velocity and acceleration of the internal harmonic at `t`.
+    pub fn harmonic_motion(&self, t: f64) -> [f64; 3] {
+        let w = self.angular_frequency();
+        let (s, c) = (w * t).sin_cos();
+        let a = self.amplitude;
+        [a * c, -a * w * s, -a * w * w * c]
+    }
+}
+
+/// Host inputs as polynomials in `t - reference_time` (value and derivatives set at the
+/// communication point `reference_time`).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct InputTrajectory {
+    /// Time the polynomials are expanded about [s].
+    pub reference_time: f64,
+    /// Side-frame displacement Y_s [m] (reported, not integrated).
+    pub side_frame_displacement: Signal,
+    /// Side-frame velocity Ẏ_s [m/s] (reported, not integrated).
+    pub side_frame_velocity: Signal,
+    /// Side-frame acceleration Ÿ_s [m/s²] (drives the relative motion).
+    pub side_frame_acceleration: Signal,
+    /// External vertical force on the bolster, + up [N].
+    pub bolster_external_force: Signal,
+}
+
+/// Everything that evolves in time.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SolverState {
+    /// Time t [s].
+    pub time: f64,
+    /// Bolster displacement relative to the side frame Y_b [m].
+    pub bolster_displacement: f64,
+    /// Bolster velocity relative to the side frame Ẏ_b [m/s].
+    pub bolster_velocity: f64,
+    /// Current mode.
+    pub mode: Mode,
+    /// True when the current mode began at `time` with Ẏ_b = 0 (a slide leaving rest).
+    pub fresh_start: bool,
+    /// Stick intervals entered since the start.
+    pub stick_count: u64,
+    /// Mode switches since the start.
+    pub event_count: u64,
+    /// Energy dissipated by friction on all faces of the suspension since the start [J].
+    pub friction_energy: f64,
+    /// ∫ Y_b dt since the start [m s].
+    pub integral_displacement: f64,
+    /// ∫ Y_b² dt since the start [m² s].
+    pub integral_displacement_squared: f64,
+    /// Completed excitation periods.
+    pub completed_periods: u64,
+    /// ∫ Y_b dt at the end of the last completed period [m s].
+    pub period_integral_displacement: f64,
+    /// ∫ Y_b² dt at the end of the last completed period [m² s].
+    pub period_integral_displacement_squared: f64,
+    /// Host inputs over the current step.
+    pub inputs: InputTrajectory,
+}
+
+impl SolverState {
+    /// At rest or moving at `t = 0`; the mode is decided by the simulator.
+    pub fn initial(displacement: f64, velocity: f64) -> Self {
+        Self {
+            time: 0.0,
+            bolster_displacement: displacement,
+            bolster_velocity: velocity,
+            mode: Mode::Stick,
+            fresh_start: false,
+            stick_count: 0,
+            event_count: 0,
+            friction_energy: 0.0,
+            integral_displacement: 0.0,
+            integral_displacement_squared: 0.0,
+            completed_periods: 0,
+            period_integral_displacement: 0.0,
+            period_integral_displacement_squared: 0.0,
+            inputs: InputTrajectory::default(),
+        }
+    }
+}

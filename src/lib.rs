@@ -5,5 +5,7 @@
 //! balance, contact forces, harmonic balance) → [`solver`] (modes, certified events, exact
 //! integration) → `fmi2` (the C API, instance state machine, variables, logging, FMU state).
 
+pub mod fmi2;
+pub mod fmu;
 pub mod model;
 pub mod solver;

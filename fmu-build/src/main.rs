@@ -1,1 +1,217 @@
-fn main() {}
+//! Builds the FrictionWedge cdylib and packs `target/fmu/FrictionWedge.fmu`:
+//! `modelDescription.xml` (generated from the Rust variable table, also written to
+//! `modelDescription/`), `binaries/linux64/FrictionWedge.so`, `documentation/index.html`, and
+//! `binaries/win64/FrictionWedge.dll` when the Windows target is installed.
+//!
+//! `cargo run --release -p fmu-build [-- --skip-windows]`
+
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode};
+
+use friction_wedge::fmi2::model_description;
+use friction_wedge::fmi2::variables::{Causality, Kind};
+use friction_wedge::fmu::INFO;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn target_dir() -> PathBuf {
+    std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root().join("target"))
+}
+
+fn cargo_build(target: Option<&str>) -> Result<PathBuf, String> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let mut cmd = Command::new(cargo);
+    cmd.current_dir(root())
+        .args(["build", "--release", "--lib", "-p", "friction_wedge"]);
+    if let Some(t) = target {
+        cmd.args(["--target", t]);
+    }
+    let status = cmd.status().map_err(|e| format!("cannot run cargo: {e}"))?;
+    if !status.success() {
+        return Err(format!(
+            "cargo build failed for {}",
+            target.unwrap_or("the host")
+        ));
+    }
+    let dir = match target {
+        Some(t) => target_dir().join(t).join("release"),
+        None => target_dir().join("release"),
+    };
+    Ok(match target {
+        Some(t) if t.contains("windows") => dir.join("friction_wedge.dll"),
+        _ => dir.join("libfriction_wedge.so"),
+    })
+}
+
+fn windows_target_installed() -> bool {
+    Command::new("rustup")
+        .args(["target", "list", "--installed"])
+        .output()
+        .map(|o| {
+            String::from_utf8_lossy(&o.stdout)
+                .lines()
+                .any(|l| l.trim() == "x86_64-pc-windows-gnu")
+        })
+        .unwrap_or(false)
+        && Command::new("x86_64-w64-mingw32-gcc")
+            .arg("--version")
+            .output()
+            .is_ok()
+}
+
+fn html_escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+fn documentation() -> String {
+    let mut rows = String::new();
+    for v in INFO.variables {
+        let (ty, start) = match v.kind {
+            Kind::Real(s) => ("Real", s.map(|x| format!("{x:?}")).unwrap_or_default()),
+            Kind::Integer(s) => ("Integer", s.map(|x| x.to_string()).unwrap_or_default()),
+            Kind::Boolean(s) => ("Boolean", s.map(|x| x.to_string()).unwrap_or_default()),
+        };
+        let causality = match v.causality {
+            Causality::Parameter => "parameter",
+            Causality::CalculatedParameter => "calculatedParameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+        };
+        rows.push_str(&format!(
+            "<tr><td><code>{}</code></td><td>{}</td><td>{ty}</td><td>{causality}</td><td>{}</td><td>{start}</td><td>{}</td></tr>\n",
+            v.name,
+            v.value_reference,
+            v.unit.unwrap_or(""),
+            html_escape(v.description)
+        ));
+    }
+    format!(
+        r#"<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>FrictionWedge FMU</title>
+<style>body{{font-family:sans-serif;max-width:72em;margin:2em auto}}td,th{{border:1px solid #ccc;padding:2px 6px}}table{{border-collapse:collapse}}</style>
+</head><body>
+<h1>FrictionWedge — friction-wedge suspension of a three-piece bogie</h1>
+<p>FMI 2.0 Co-Simulation slave, version {version}. The vertical stick-slip dynamics of a bolster, two friction
+wedges and a side frame with Coulomb friction on both wedge faces (Lyu et al., Shock and Vibration 2021,
+eqs 1–13, Table 1 defaults), derived from first principles. Between events the motion in each mode is
+integrated in closed form; the times where the bolster velocity reaches zero and where a stick ends are
+located to 1e-14 s by a certified search, inside <code>fmi2DoStep</code>, for any communication step.</p>
+<h2>Model</h2>
+<ul>
+<li>Relative coordinates: <code>bolster_displacement</code> Y<sub>b</sub> is measured from the side frame.</li>
+<li>Three modes: slide up, slide down, stick. At zero velocity the paper's sticking band decides
+(<code>stick_rule</code> = 0), or full two-face Coulomb admissibility (<code>stick_rule</code> = 1).</li>
+<li>Excitation: internal A cos(2πft) of the side frame (<code>excitation_source</code> = 0), or the
+side-frame inputs (<code>excitation_source</code> = 1; the acceleration input drives the motion and is
+integrated exactly as a polynomial over the step from the derivatives set by
+<code>fmi2SetRealInputDerivatives</code>, orders 1–3).</li>
+<li><code>bolster_external_force</code> acts on the whole bolster, + up.</li>
+<li>A negative normal force means the bilateral contact model is invalid: by default the FMU goes on,
+sets <code>contact_lost</code> and warns once per episode; with <code>contact_loss_action</code> = 1 it
+returns fmi2Discard with fmi2LastSuccessfulTime at the exact time of the loss.</li>
+<li>While stuck, the contact forces are statically indeterminate; the FMU reports the midpoint of the
+segment of admissible force states.</li>
+<li>FMU state: get/set and serialize (portable, versioned, CRC-checked byte format).</li>
+</ul>
+<h2>Use from fmpy</h2>
+<pre>from fmpy import simulate_fmu
+r = simulate_fmu("FrictionWedge.fmu", stop_time=2.0, output_interval=1e-3,
+                 start_values={{"excitation_frequency": 5.0, "excitation_amplitude": 0.015}},
+                 output=["bolster_displacement", "sticking", "force_on_side_frame"])
+print(r["bolster_displacement"][-1], r["sticking"].mean())</pre>
+<h2>Variables</h2>
+<table><tr><th>name</th><th>vr</th><th>type</th><th>causality</th><th>unit</th><th>start</th><th>description</th></tr>
+{rows}</table>
+</body></html>
+"#,
+        version = INFO.version
+    )
+}
+
+fn add(zip: &mut zip::ZipWriter<fs::File>, name: &str, bytes: &[u8]) -> Result<(), String> {
+    let opts = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated)
+        .unix_permissions(0o644);
+    zip.start_file(name, opts).map_err(|e| e.to_string())?;
+    zip.write_all(bytes).map_err(|e| e.to_string())
+}
+
+fn run() -> Result<PathBuf, String> {
+    let skip_windows = std::env::args().any(|a| a == "--skip-windows");
+    let xml = model_description::xml(&INFO);
+    let md_dir = root().join("modelDescription");
+    fs::create_dir_all(&md_dir).map_err(|e| e.to_string())?;
+    let md_path = md_dir.join("modelDescription.xml");
+    if fs::read_to_string(&md_path).ok().as_deref() != Some(xml.as_str()) {
+        fs::write(&md_path, &xml).map_err(|e| e.to_string())?;
+        eprintln!("fmu-build: regenerated {}", md_path.display());
+    }
+    let so = cargo_build(None)?;
+    let so_bytes = fs::read(&so).map_err(|e| format!("{}: {e}", so.display()))?;
+    let dll = if !skip_windows && windows_target_installed() {
+        match cargo_build(Some("x86_64-pc-windows-gnu"))
+            .and_then(|p| fs::read(&p).map_err(|e| e.to_string()))
+        {
+            Ok(b) => Some(b),
+            Err(e) => {
+                eprintln!("fmu-build: Windows binary skipped: {e}");
+                None
+            }
+        }
+    } else {
+        None
+    };
+    let out_dir = target_dir().join("fmu");
+    fs::create_dir_all(&out_dir).map_err(|e| e.to_string())?;
+    let fmu = out_dir.join(format!("{}.fmu", INFO.model_identifier));
+    let tmp = out_dir.join(format!("{}.fmu.partial", INFO.model_identifier));
+    let file = fs::File::create(&tmp).map_err(|e| e.to_string())?;
+    let mut zip = zip::ZipWriter::new(file);
+    add(&mut zip, "modelDescription.xml", xml.as_bytes())?;
+    add(
+        &mut zip,
+        &format!("binaries/linux64/{}.so", INFO.model_identifier),
+        &so_bytes,
+    )?;
+    if let Some(d) = &dll {
+        add(
+            &mut zip,
+            &format!("binaries/win64/{}.dll", INFO.model_identifier),
+            d,
+        )?;
+    }
+    add(
+        &mut zip,
+        "documentation/index.html",
+        documentation().as_bytes(),
+    )?;
+    zip.finish().map_err(|e| e.to_string())?;
+    fs::rename(&tmp, &fmu).map_err(|e| e.to_string())?;
+    eprintln!(
+        "fmu-build: wrote {} (linux64{})",
+        fmu.display(),
+        if dll.is_some() { ", win64" } else { "" }
+    );
+    Ok(fmu)
+}
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(p) => {
+            println!("{}", p.display());
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("fmu-build: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

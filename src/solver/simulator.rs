@@ -232,6 +232,11 @@ impl Simulator {
         &self.options
     }
 
+    /// Changes the options (method, stick rule, statistics, contact-loss stop) from now on.
+    pub fn set_options(&mut self, options: SolverOptions) {
+        self.options = options;
+    }
+
     /// The state.
     pub fn state(&self) -> &SolverState {
         &self.state

@@ -1,0 +1,550 @@
+//! One FMU instance: the FMI 2.0 Co-Simulation state machine around a [`SlaveModel`].
+
+use std::collections::HashSet;
+
+use serde::{Deserialize, Serialize};
+
+use super::logging::{LogCategory, Logger};
+use super::state_blob;
+use super::variables::{BaseType, Causality, Variable};
+use super::{SlaveModel, StepOutcome};
+
+/// The states of an FMI 2.0 Co-Simulation slave.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum MachineState {
+    /// After fmi2Instantiate or fmi2Reset.
+    Instantiated,
+    /// Between fmi2EnterInitializationMode and fmi2ExitInitializationMode.
+    InitializationMode,
+    /// Ready for fmi2DoStep.
+    StepComplete,
+    /// fmi2DoStep returned fmi2Discard.
+    StepFailed,
+    /// A step was canceled (never entered: steps are synchronous).
+    StepCanceled,
+    /// After fmi2Terminate.
+    Terminated,
+    /// After fmi2Error from a step.
+    Error,
+    /// After a panic or fmi2Fatal: only fmi2FreeInstance.
+    Fatal,
+}
+
+impl MachineState {
+    const fn bit(self) -> u32 {
+        1 << (self as u32)
+    }
+}
+
+/// Allowed-state masks, one per function (FMI 2.0 standard, section 4.2.4).
+pub mod allowed {
+    use super::MachineState as S;
+
+    const fn m(states: &[S]) -> u32 {
+        let mut mask = 0;
+        let mut i = 0;
+        while i < states.len() {
+            mask |= states[i].bit();
+            i += 1;
+        }
+        mask
+    }
+
+    /// Every state but Fatal.
+    pub const NOT_FATAL: u32 = m(&[
+        S::Instantiated,
+        S::InitializationMode,
+        S::StepComplete,
+        S::StepFailed,
+        S::StepCanceled,
+        S::Terminated,
+        S::Error,
+    ]);
+    /// fmi2SetupExperiment, fmi2EnterInitializationMode.
+    pub const INSTANTIATED: u32 = m(&[S::Instantiated]);
+    /// fmi2ExitInitializationMode.
+    pub const INIT: u32 = m(&[S::InitializationMode]);
+    /// fmi2DoStep.
+    pub const STEP: u32 = m(&[S::StepComplete]);
+    /// fmi2Terminate.
+    pub const TERMINATE: u32 = m(&[S::StepComplete, S::StepFailed, S::StepCanceled, S::Error]);
+    /// fmi2Get* of variables.
+    pub const GET: u32 = m(&[
+        S::InitializationMode,
+        S::StepComplete,
+        S::StepFailed,
+        S::StepCanceled,
+        S::Terminated,
+        S::Error,
+    ]);
+    /// fmi2Set* of variables.
+    pub const SET: u32 = m(&[S::Instantiated, S::InitializationMode, S::StepComplete]);
+    /// fmi2GetRealOutputDerivatives.
+    pub const OUTPUT_DERIVATIVES: u32 = m(&[
+        S::StepComplete,
+        S::StepFailed,
+        S::StepCanceled,
+        S::Terminated,
+        S::Error,
+    ]);
+    /// fmi2Get*Status.
+    pub const STATUS: u32 = m(&[
+        S::StepComplete,
+        S::StepFailed,
+        S::StepCanceled,
+        S::Terminated,
+    ]);
+}
+
+/// Result of a checked call: `Err(status)` has already been logged.
+pub type Call<T = ()> = Result<T, Status>;
+
+/// The status codes, as returned to the host.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Status {
+    /// fmi2OK.
+    Ok,
+    /// fmi2Warning.
+    Warning,
+    /// fmi2Discard.
+    Discard,
+    /// fmi2Error.
+    Error,
+    /// fmi2Fatal.
+    Fatal,
+}
+
+/// Format version of the serialized instance state.
+pub const STATE_FORMAT_VERSION: u16 = 1;
+
+/// What a saved FMU state holds besides the model.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+struct Snapshot {
+    machine: MachineState,
+    start_time: f64,
+    stop_time: Option<f64>,
+    terminated: bool,
+    last_successful_time: f64,
+    model: Vec<u8>,
+}
+
+/// A saved FMU state handed to the host as an opaque pointer.
+pub struct SavedState {
+    /// The serialized snapshot.
+    pub blob: Vec<u8>,
+}
+
+/// One instance.
+pub struct Instance<M: SlaveModel> {
+    /// Logger of this instance.
+    pub logger: Logger,
+    /// State machine.
+    pub state: MachineState,
+    model: M,
+    start_time: f64,
+    stop_time: Option<f64>,
+    terminated: bool,
+    last_successful_time: f64,
+    /// Addresses of the FMU states this instance handed out and has not freed.
+    pub saved_states: HashSet<usize>,
+}
+
+fn name(state: MachineState) -> &'static str {
+    match state {
+        MachineState::Instantiated => "Instantiated",
+        MachineState::InitializationMode => "InitializationMode",
+        MachineState::StepComplete => "StepComplete",
+        MachineState::StepFailed => "StepFailed",
+        MachineState::StepCanceled => "StepCanceled",
+        MachineState::Terminated => "Terminated",
+        MachineState::Error => "Error",
+        MachineState::Fatal => "Fatal",
+    }
+}
+
+impl<M: SlaveModel> Instance<M> {
+    /// A fresh instance.
+    pub fn new(logger: Logger) -> Self {
+        Self {
+            logger,
+            state: MachineState::Instantiated,
+            model: M::new(),
+            start_time: 0.0,
+            stop_time: None,
+            terminated: false,
+            last_successful_time: 0.0,
+            saved_states: HashSet::new(),
+        }
+    }
+
+    /// Logs an error and returns fmi2Error, leaving the instance as it was.
+    pub fn error(&self, function: &str, message: &str) -> Status {
+        self.logger
+            .log(LogCategory::Error, &format!("{function}: {message}"));
+        Status::Error
+    }
+
+    /// Checks that `function` may be called now.
+    pub fn check(&self, function: &str, mask: u32) -> Call {
+        if self.state.bit() & mask != 0 {
+            return Ok(());
+        }
+        if self.state == MachineState::Fatal {
+            self.logger.log(
+                LogCategory::Error,
+                &format!(
+                    "{function}: the instance is in state Fatal; only fmi2FreeInstance is allowed"
+                ),
+            );
+            return Err(Status::Fatal);
+        }
+        Err(self.error(
+            function,
+            &format!("not allowed in state {}", name(self.state)),
+        ))
+    }
+
+    fn variable(&self, function: &str, vr: u32, base: BaseType) -> Call<&'static Variable> {
+        let v = M::info()
+            .variable(vr)
+            .ok_or_else(|| self.error(function, &format!("unknown value reference {vr}")))?;
+        if v.kind.base() != base {
+            return Err(self.error(
+                function,
+                &format!(
+                    "value reference {vr} ({}) is a {:?}, not a {base:?}",
+                    v.name,
+                    v.kind.base()
+                ),
+            ));
+        }
+        Ok(v)
+    }
+
+    /// fmi2SetDebugLogging.
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Status {
+        if let Err(s) = self.check("fmi2SetDebugLogging", allowed::NOT_FATAL) {
+            return s;
+        }
+        match self.logger.configure(on, categories) {
+            Ok(()) => Status::Ok,
+            Err(e) => self.error("fmi2SetDebugLogging", &e),
+        }
+    }
+
+    /// fmi2SetupExperiment.
+    pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Status {
+        if let Err(s) = self.check("fmi2SetupExperiment", allowed::INSTANTIATED) {
+            return s;
+        }
+        if !start.is_finite() {
+            return self.error(
+                "fmi2SetupExperiment",
+                &format!("startTime = {start} is not finite"),
+            );
+        }
+        if let Some(stop) = stop {
+            if !(stop.is_finite() && stop >= start) {
+                return self.error(
+                    "fmi2SetupExperiment",
+                    &format!("stopTime = {stop} must be finite and ≥ startTime = {start}"),
+                );
+            }
+        }
+        self.start_time = start;
+        self.stop_time = stop;
+        Status::Ok
+    }
+
+    /// fmi2EnterInitializationMode.
+    pub fn enter_initialization_mode(&mut self) -> Status {
+        if let Err(s) = self.check("fmi2EnterInitializationMode", allowed::INSTANTIATED) {
+            return s;
+        }
+        self.state = MachineState::InitializationMode;
+        Status::Ok
+    }
+
+    /// fmi2ExitInitializationMode: validates every parameter and builds the simulation.
+    pub fn exit_initialization_mode(&mut self) -> Status {
+        if let Err(s) = self.check("fmi2ExitInitializationMode", allowed::INIT) {
+            return s;
+        }
+        match self.model.initialize(self.start_time, &self.logger) {
+            Ok(()) => {
+                self.state = MachineState::StepComplete;
+                self.last_successful_time = self.start_time;
+                Status::Ok
+            }
+            Err(e) => self.error("fmi2ExitInitializationMode", &e),
+        }
+    }
+
+    /// fmi2Terminate.
+    pub fn terminate(&mut self) -> Status {
+        if let Err(s) = self.check("fmi2Terminate", allowed::TERMINATE) {
+            return s;
+        }
+        self.state = MachineState::Terminated;
+        Status::Ok
+    }
+
+    /// fmi2Reset: back to a fresh, instantiated model (logging settings kept).
+    pub fn reset(&mut self) -> Status {
+        if let Err(s) = self.check("fmi2Reset", allowed::NOT_FATAL) {
+            return s;
+        }
+        self.model = M::new();
+        self.state = MachineState::Instantiated;
+        self.start_time = 0.0;
+        self.stop_time = None;
+        self.terminated = false;
+        self.last_successful_time = 0.0;
+        Status::Ok
+    }
+
+    /// fmi2GetReal/Integer/Boolean for one type.
+    pub fn get<T: Copy>(
+        &self,
+        function: &str,
+        base: BaseType,
+        vrs: &[u32],
+        out: &mut [T],
+        read: impl Fn(&M, u32) -> Result<T, String>,
+    ) -> Status {
+        if let Err(s) = self.check(function, allowed::GET) {
+            return s;
+        }
+        for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
+            let v = match self.variable(function, *vr, base) {
+                Ok(v) => v,
+                Err(s) => return s,
+            };
+            match read(&self.model, *vr) {
+                Ok(x) => *slot = x,
+                Err(e) => return self.error(function, &format!("{}: {e}", v.name)),
+            }
+        }
+        Status::Ok
+    }
+
+    /// fmi2SetReal/Integer/Boolean for one type: all values are checked first, then applied
+    /// to a copy that replaces the model only if every one was accepted.
+    pub fn set<T: Copy>(
+        &mut self,
+        function: &str,
+        base: BaseType,
+        vrs: &[u32],
+        values: &[T],
+        write: impl Fn(&mut M, u32, T) -> Result<(), String>,
+    ) -> Status {
+        if let Err(s) = self.check(function, allowed::SET) {
+            return s;
+        }
+        let mut model = self.model.clone();
+        for (vr, value) in vrs.iter().zip(values) {
+            let v = match self.variable(function, *vr, base) {
+                Ok(v) => v,
+                Err(s) => return s,
+            };
+            let settable = match v.causality {
+                Causality::Input => true,
+                Causality::Parameter => matches!(
+                    self.state,
+                    MachineState::Instantiated | MachineState::InitializationMode
+                ),
+                _ => false,
+            };
+            if !settable {
+                return self.error(
+                    function,
+                    &format!(
+                        "{} ({:?}) cannot be set in state {}",
+                        v.name,
+                        v.causality,
+                        name(self.state)
+                    ),
+                );
+            }
+            if let Err(e) = write(&mut model, *vr, *value) {
+                return self.error(function, &format!("{}: {e}", v.name));
+            }
+        }
+        self.model = model;
+        Status::Ok
+    }
+
+    /// fmi2SetRealInputDerivatives.
+    pub fn set_real_input_derivatives(
+        &mut self,
+        vrs: &[u32],
+        orders: &[i32],
+        values: &[f64],
+    ) -> Status {
+        const F: &str = "fmi2SetRealInputDerivatives";
+        if let Err(s) = self.check(F, allowed::SET) {
+            return s;
+        }
+        let mut model = self.model.clone();
+        for ((vr, order), value) in vrs.iter().zip(orders).zip(values) {
+            let v = match self.variable(F, *vr, BaseType::Real) {
+                Ok(v) => v,
+                Err(s) => return s,
+            };
+            if v.causality != Causality::Input {
+                return self.error(F, &format!("{} is not an input", v.name));
+            }
+            if let Err(e) = model.set_real_input_derivative(*vr, *order, *value) {
+                return self.error(F, &format!("{}: {e}", v.name));
+            }
+        }
+        self.model = model;
+        Status::Ok
+    }
+
+    /// fmi2GetRealOutputDerivatives.
+    pub fn get_real_output_derivatives(
+        &self,
+        vrs: &[u32],
+        orders: &[i32],
+        out: &mut [f64],
+    ) -> Status {
+        const F: &str = "fmi2GetRealOutputDerivatives";
+        if let Err(s) = self.check(F, allowed::OUTPUT_DERIVATIVES) {
+            return s;
+        }
+        let max = M::info().max_output_derivative_order as i32;
+        for ((vr, order), slot) in vrs.iter().zip(orders).zip(out.iter_mut()) {
+            let v = match self.variable(F, *vr, BaseType::Real) {
+                Ok(v) => v,
+                Err(s) => return s,
+            };
+            if v.causality != Causality::Output {
+                return self.error(F, &format!("{} is not an output", v.name));
+            }
+            if *order < 1 || *order > max {
+                return self.error(
+                    F,
+                    &format!("order {order} of {} is outside 1..={max}", v.name),
+                );
+            }
+            match self.model.real_output_derivative(*vr, *order) {
+                Ok(x) => *slot = x,
+                Err(e) => return self.error(F, &format!("{}: {e}", v.name)),
+            }
+        }
+        Status::Ok
+    }
+
+    /// fmi2DoStep.
+    pub fn do_step(&mut self, tc: f64, h: f64) -> Status {
+        const F: &str = "fmi2DoStep";
+        if let Err(s) = self.check(F, allowed::STEP) {
+            return s;
+        }
+        let t = self.model.time();
+        if !(h.is_finite() && h > 0.0) {
+            return self.error(
+                F,
+                &format!("communicationStepSize = {h} must be finite and > 0"),
+            );
+        }
+        if !tc.is_finite() || (tc - t).abs() > 1e-9 * t.abs().max(1.0) {
+            return self.error(
+                F,
+                &format!("currentCommunicationPoint = {tc} is not the current time {t}"),
+            );
+        }
+        // tc may differ from the internal time by rounding: the step ends at tc + h.
+        let h_eff = (tc + h) - t;
+        match self.model.do_step(h_eff, &self.logger) {
+            Ok(StepOutcome::Completed) => {
+                self.last_successful_time = self.model.time();
+                Status::Ok
+            }
+            Ok(StepOutcome::CompletedWithWarning) => {
+                self.last_successful_time = self.model.time();
+                Status::Warning
+            }
+            Ok(StepOutcome::Discarded {
+                last_successful_time,
+            }) => {
+                self.last_successful_time = last_successful_time;
+                self.terminated = true;
+                self.state = MachineState::StepFailed;
+                Status::Discard
+            }
+            Err(e) => self.error(F, &e),
+        }
+    }
+
+    /// fmi2GetRealStatus (fmi2LastSuccessfulTime).
+    pub fn last_successful_time(&self) -> Call<f64> {
+        self.check("fmi2GetRealStatus", allowed::STATUS)?;
+        Ok(self.last_successful_time)
+    }
+
+    /// fmi2GetBooleanStatus (fmi2Terminated).
+    pub fn terminated(&self) -> Call<bool> {
+        self.check("fmi2GetBooleanStatus", allowed::STATUS)?;
+        Ok(self.terminated)
+    }
+
+    /// fmi2GetStatus (fmi2DoStepStatus): steps are synchronous, so the last step's status.
+    pub fn do_step_status(&self) -> Call<Status> {
+        self.check("fmi2GetStatus", allowed::STATUS)?;
+        Ok(match self.state {
+            MachineState::StepFailed => Status::Discard,
+            _ => Status::Ok,
+        })
+    }
+
+    /// Serializes the complete instance state.
+    pub fn snapshot(&self) -> Vec<u8> {
+        let snap = Snapshot {
+            machine: self.state,
+            start_time: self.start_time,
+            stop_time: self.stop_time,
+            terminated: self.terminated,
+            last_successful_time: self.last_successful_time,
+            model: self.model.save(),
+        };
+        state_blob::encode(M::info().model_identifier, STATE_FORMAT_VERSION, &snap)
+    }
+
+    /// Checks a blob and returns what restoring it would give, without touching `self`.
+    pub fn check_blob(
+        blob: &[u8],
+    ) -> Result<(M, MachineState, f64, Option<f64>, bool, f64), String> {
+        let snap: Snapshot =
+            state_blob::decode(M::info().model_identifier, STATE_FORMAT_VERSION, blob)?;
+        if matches!(snap.machine, MachineState::Fatal) {
+            return Err("the saved state is Fatal".into());
+        }
+        let model = M::restore(&snap.model)?;
+        Ok((
+            model,
+            snap.machine,
+            snap.start_time,
+            snap.stop_time,
+            snap.terminated,
+            snap.last_successful_time,
+        ))
+    }
+
+    /// Restores a blob (checked first: a bad blob leaves the instance as it was).
+    pub fn restore(&mut self, function: &str, blob: &[u8]) -> Status {
+        match Self::check_blob(blob) {
+            Ok((model, machine, start, stop, terminated, last)) => {
+                self.model = model;
+                self.state = machine;
+                self.start_time = start;
+                self.stop_time = stop;
+                self.terminated = terminated;
+                self.last_successful_time = last;
+                Status::Ok
+            }
+            Err(e) => self.error(function, &e),
+        }
+    }
+}

@@ -1,0 +1,200 @@
+//! modelDescription.xml generated from a [`ModelInfo`].
+
+use std::fmt::Write;
+
+use super::variables::{BaseType, Causality, Kind, ModelInfo, Variability};
+
+/// Log categories every FMU of this layer offers.
+pub const LOG_CATEGORIES: [(&str, &str); 4] = [
+    (
+        "logEvents",
+        "Every stick/slip mode switch and other discrete events",
+    ),
+    ("logStatusWarning", "Warnings"),
+    ("logStatusError", "Errors"),
+    ("logAll", "Everything"),
+];
+
+fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// Shortest text that parses back to the same f64.
+fn real(v: f64) -> String {
+    format!("{v:?}")
+}
+
+/// The XML with the GUID left as a placeholder (its hash input).
+pub fn xml_without_guid(m: &ModelInfo) -> String {
+    render(m, "GUID")
+}
+
+/// The complete modelDescription.xml.
+pub fn xml(m: &ModelInfo) -> String {
+    render(m, &m.guid())
+}
+
+fn render(m: &ModelInfo, guid: &str) -> String {
+    let mut x = String::new();
+    let id = m.model_identifier;
+    let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
+    let _ = writeln!(
+        x,
+        r#"<fmiModelDescription fmiVersion="2.0" modelName="{id}" guid="{guid}" description="{}" version="{}" generationTool="friction_wedge fmu-build" variableNamingConvention="structured" numberOfEventIndicators="0">"#,
+        escape(m.description),
+        m.version
+    );
+    let _ = writeln!(
+        x,
+        r#"  <CoSimulation modelIdentifier="{id}" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="{}" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>"#,
+        m.max_output_derivative_order
+    );
+    let _ = writeln!(x, "  <UnitDefinitions>");
+    for u in m.units {
+        let (kg, me, s) = u.base;
+        let mut attrs = String::new();
+        for (name, e) in [("kg", kg), ("m", me), ("s", s)] {
+            if e != 0 {
+                let _ = write!(attrs, r#" {name}="{e}""#);
+            }
+        }
+        if !u.extra.is_empty() {
+            let _ = write!(attrs, " {}", u.extra);
+        }
+        if u.display.is_empty() {
+            let _ = writeln!(
+                x,
+                r#"    <Unit name="{}"><BaseUnit{attrs}/></Unit>"#,
+                u.name
+            );
+        } else {
+            let _ = writeln!(x, r#"    <Unit name="{}">"#, u.name);
+            let _ = writeln!(x, "      <BaseUnit{attrs}/>");
+            for (d, factor) in u.display {
+                let _ = writeln!(
+                    x,
+                    r#"      <DisplayUnit name="{d}" factor="{}"/>"#,
+                    real(*factor)
+                );
+            }
+            let _ = writeln!(x, "    </Unit>");
+        }
+    }
+    let _ = writeln!(x, "  </UnitDefinitions>");
+    let _ = writeln!(x, "  <LogCategories>");
+    for (name, d) in LOG_CATEGORIES {
+        let _ = writeln!(x, r#"    <Category name="{name}" description="{d}"/>"#);
+    }
+    let _ = writeln!(x, "  </LogCategories>");
+    let (start, stop, step) = m.default_experiment;
+    let _ = writeln!(
+        x,
+        r#"  <DefaultExperiment startTime="{}" stopTime="{}" stepSize="{}"/>"#,
+        real(start),
+        real(stop),
+        real(step)
+    );
+    let _ = writeln!(x, "  <ModelVariables>");
+    for (i, v) in m.variables.iter().enumerate() {
+        let causality = match v.causality {
+            Causality::Parameter => "parameter",
+            Causality::CalculatedParameter => "calculatedParameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+        };
+        let variability = match v.variability {
+            Variability::Fixed => "fixed",
+            Variability::Discrete => "discrete",
+            Variability::Continuous => "continuous",
+        };
+        let initial = match (v.causality, v.kind) {
+            (Causality::Parameter | Causality::Input, _) => "",
+            _ => r#" initial="calculated""#,
+        };
+        let _ = writeln!(x, r#"    <!-- {} -->"#, i + 1);
+        let _ = writeln!(
+            x,
+            r#"    <ScalarVariable name="{}" valueReference="{}" description="{}" causality="{causality}" variability="{variability}"{initial}>"#,
+            v.name,
+            v.value_reference,
+            escape(v.description)
+        );
+        let mut attrs = String::new();
+        if let Some(u) = v.unit {
+            let _ = write!(attrs, r#" unit="{u}""#);
+        }
+        if let Some(d) = v.display_unit {
+            let _ = write!(attrs, r#" displayUnit="{d}""#);
+        }
+        if let Some((lo, hi)) = v.range {
+            match v.kind.base() {
+                BaseType::Integer => {
+                    let _ = write!(attrs, r#" min="{}" max="{}""#, lo as i64, hi as i64);
+                }
+                _ => {
+                    if lo.is_finite() {
+                        let _ = write!(attrs, r#" min="{}""#, real(lo));
+                    }
+                    if hi.is_finite() {
+                        let _ = write!(attrs, r#" max="{}""#, real(hi));
+                    }
+                }
+            }
+        }
+        let elem = match v.kind {
+            Kind::Real(s) => {
+                if let Some(s) = s {
+                    let _ = write!(attrs, r#" start="{}""#, real(s));
+                }
+                "Real"
+            }
+            Kind::Integer(s) => {
+                if let Some(s) = s {
+                    let _ = write!(attrs, r#" start="{s}""#);
+                }
+                "Integer"
+            }
+            Kind::Boolean(s) => {
+                if let Some(s) = s {
+                    let _ = write!(attrs, r#" start="{s}""#);
+                }
+                "Boolean"
+            }
+        };
+        let _ = writeln!(x, "      <{elem}{attrs}/>");
+        let _ = writeln!(x, "    </ScalarVariable>");
+    }
+    let _ = writeln!(x, "  </ModelVariables>");
+    let _ = writeln!(x, "  <ModelStructure>");
+    let index = |pred: &dyn Fn(&super::variables::Variable) -> bool| -> Vec<usize> {
+        m.variables
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| pred(v))
+            .map(|(i, _)| i + 1)
+            .collect()
+    };
+    let outputs = index(&|v| v.causality == Causality::Output);
+    let _ = writeln!(x, "    <Outputs>");
+    for i in &outputs {
+        let _ = writeln!(x, r#"      <Unknown index="{i}"/>"#);
+    }
+    let _ = writeln!(x, "    </Outputs>");
+    let initial = index(&|v| {
+        matches!(
+            v.causality,
+            Causality::Output | Causality::CalculatedParameter
+        )
+    });
+    let _ = writeln!(x, "    <InitialUnknowns>");
+    for i in &initial {
+        let _ = writeln!(x, r#"      <Unknown index="{i}"/>"#);
+    }
+    let _ = writeln!(x, "    </InitialUnknowns>");
+    let _ = writeln!(x, "  </ModelStructure>");
+    let _ = writeln!(x, "</fmiModelDescription>");
+    x
+}

@@ -1,0 +1,151 @@
+//! Model-variable descriptions: the one source of truth for modelDescription.xml and the
+//! value references the C API accepts.
+
+/// FMI 2.0 causality.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Causality {
+    /// Set by the user before initialization.
+    Parameter,
+    /// Computed from parameters.
+    CalculatedParameter,
+    /// Set by the host at every communication point.
+    Input,
+    /// Computed by the FMU.
+    Output,
+}
+
+/// FMI 2.0 variability.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variability {
+    /// Constant after initialization.
+    Fixed,
+    /// Changes only at events.
+    Discrete,
+    /// Changes continuously.
+    Continuous,
+}
+
+/// Type and start value of a variable.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Kind {
+    /// fmi2Real with an optional start value.
+    Real(Option<f64>),
+    /// fmi2Integer with an optional start value.
+    Integer(Option<i32>),
+    /// fmi2Boolean with an optional start value.
+    Boolean(Option<bool>),
+}
+
+/// The type of a variable without its start value.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BaseType {
+    /// fmi2Real.
+    Real,
+    /// fmi2Integer.
+    Integer,
+    /// fmi2Boolean.
+    Boolean,
+}
+
+impl Kind {
+    /// The base type.
+    pub fn base(&self) -> BaseType {
+        match self {
+            Kind::Real(_) => BaseType::Real,
+            Kind::Integer(_) => BaseType::Integer,
+            Kind::Boolean(_) => BaseType::Boolean,
+        }
+    }
+}
+
+/// One model variable.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Variable {
+    /// Name (a contract with hosts: never rename silently).
+    pub name: &'static str,
+    /// Value reference.
+    pub value_reference: u32,
+    /// Type and start value.
+    pub kind: Kind,
+    /// Causality.
+    pub causality: Causality,
+    /// Variability.
+    pub variability: Variability,
+    /// Unit (one of the unit definitions), if any.
+    pub unit: Option<&'static str>,
+    /// Display unit, if any.
+    pub display_unit: Option<&'static str>,
+    /// Inclusive bounds (Real or Integer), if any.
+    pub range: Option<(f64, f64)>,
+    /// One-line description.
+    pub description: &'static str,
+}
+
+/// A unit definition with its SI base-unit exponents (kg, m, s) and display units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Unit {
+    /// Unit name.
+    pub name: &'static str,
+    /// Exponents of kg, m, s.
+    pub base: (i32, i32, i32),
+    /// Extra attribute text of BaseUnit (e.g. `rad="1"`).
+    pub extra: &'static str,
+    /// Display units: (name, factor) with value_display = factor · value.
+    pub display: &'static [(&'static str, f64)],
+}
+
+/// Identity and content of one FMU.
+#[derive(Debug, Clone, Copy)]
+pub struct ModelInfo {
+    /// modelName and modelIdentifier.
+    pub model_identifier: &'static str,
+    /// Description.
+    pub description: &'static str,
+    /// Version of the model.
+    pub version: &'static str,
+    /// All variables, sorted by value reference.
+    pub variables: &'static [Variable],
+    /// Unit definitions.
+    pub units: &'static [Unit],
+    /// Default experiment (start, stop, step size).
+    pub default_experiment: (f64, f64, f64),
+    /// Largest order served by fmi2GetRealOutputDerivatives.
+    pub max_output_derivative_order: u32,
+}
+
+impl ModelInfo {
+    /// The variable with value reference `vr`.
+    pub fn variable(&self, vr: u32) -> Option<&'static Variable> {
+        self.variables
+            .binary_search_by_key(&vr, |v| v.value_reference)
+            .ok()
+            .map(|i| &self.variables[i])
+    }
+
+    /// The variable named `name`.
+    pub fn by_name(&self, name: &str) -> Option<&'static Variable> {
+        self.variables.iter().find(|v| v.name == name)
+    }
+
+    /// A GUID derived from every part of the interface (FNV-1a of the model description),
+    /// so that it changes whenever the interface does.
+    pub fn guid(&self) -> String {
+        let xml = super::model_description::xml_without_guid(self);
+        let mut h1: u64 = 0xcbf2_9ce4_8422_2325;
+        let mut h2: u64 = 0x8422_2325_cbf2_9ce4;
+        for b in xml.bytes() {
+            h1 = (h1 ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
+            h2 = (h2 ^ u64::from(b))
+                .wrapping_mul(0x0000_0100_0000_01b3)
+                .rotate_left(7);
+        }
+        format!(
+            "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
+            h1 >> 32,
+            (h1 >> 16) & 0xffff,
+            h1 & 0xffff,
+            h2 >> 48,
+            h2 & 0xffff_ffff_ffff
+        )
+    }
+}

@@ -375,9 +375,11 @@ impl Settings {
         let source = match self.excitation_source {
             0 => ExcitationSource::InternalHarmonic,
             1 => ExcitationSource::Inputs,
-            s => return Err(format!(
+            s => {
+                return Err(format!(
                 "excitation_source = {s} is invalid: valid is 0 (internal harmonic) or 1 (inputs)"
-            )),
+            ))
+            }
         };
         Ok(Excitation {
             source,

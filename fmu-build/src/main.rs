@@ -172,7 +172,11 @@ fn run() -> Result<PathBuf, String> {
     let out_dir = target_dir().join("fmu");
     fs::create_dir_all(&out_dir).map_err(|e| e.to_string())?;
     let fmu = out_dir.join(format!("{}.fmu", INFO.model_identifier));
-    let tmp = out_dir.join(format!("{}.fmu.{}.partial", INFO.model_identifier, std::process::id()));
+    let tmp = out_dir.join(format!(
+        "{}.fmu.{}.partial",
+        INFO.model_identifier,
+        std::process::id()
+    ));
     let file = fs::File::create(&tmp).map_err(|e| e.to_string())?;
     let mut zip = zip::ZipWriter::new(file);
     add(&mut zip, "modelDescription.xml", xml.as_bytes())?;

@@ -19,6 +19,11 @@ pub struct SlideSegment {
     /// Particular polynomial solution Y_p and its derivative at 0.
     yp0: f64,
     yp1: f64,
+    /// Y_p(s) = Σ q_k s^k.
+    particular: [f64; 4],
+    inv_omega: f64,
+    /// 1/(Ω + ν) of the harmonic part (0 without one).
+    inv_sum: f64,
 }
 
 /// Position, velocity, acceleration, jerk and its derivative at one instant.
@@ -34,34 +39,41 @@ pub struct Motion {
     pub j: f64,
     /// d⁴y/dt⁴ [m/s⁴].
     pub s: f64,
+    /// cos(νs) of the forcing's harmonic (1 when there is none).
+    pub cos_nu: f64,
+    /// sin(νs) of the forcing's harmonic (0 when there is none).
+    pub sin_nu: f64,
 }
 
 impl SlideSegment {
     /// A segment of `ÿ + omega2 y = forcing` from (y0, v0).
     pub fn new(omega2: f64, forcing: Signal, y0: f64, v0: f64) -> Self {
-        let [yp0, yp1] = Self::poly_particular(omega2, &forcing.poly, 0.0);
+        // Y_p(s) = p(s)/Ω² - p''(s)/Ω⁴, exact for a cubic p.
+        let [p0, p1, p2, p3] = forcing.poly;
+        let w2 = omega2 * omega2;
+        let particular = [
+            p0 / omega2 - 2.0 * p2 / w2,
+            p1 / omega2 - 6.0 * p3 / w2,
+            p2 / omega2,
+            p3 / omega2,
+        ];
+        let omega = omega2.sqrt();
         Self {
             omega2,
-            omega: omega2.sqrt(),
+            omega,
             forcing,
             y0,
             v0,
-            yp0,
-            yp1,
+            yp0: particular[0],
+            yp1: particular[1],
+            particular,
+            inv_omega: 1.0 / omega,
+            inv_sum: if forcing.has_harmonic() {
+                1.0 / (omega + forcing.omega)
+            } else {
+                0.0
+            },
         }
-    }
-
-    /// Y_p(s) = p(s)/Ω² - p''(s)/Ω⁴ and its derivative (exact for a cubic p).
-    fn poly_particular(omega2: f64, p: &[f64; 4], s: f64) -> [f64; 2] {
-        let [p0, p1, p2, p3] = *p;
-        let val = p0 + s * (p1 + s * (p2 + s * p3));
-        let d1 = p1 + s * (2.0 * p2 + 3.0 * s * p3);
-        let d2 = 2.0 * p2 + 6.0 * s * p3;
-        let d3 = 6.0 * p3;
-        [
-            val / omega2 - d2 / (omega2 * omega2),
-            d1 / omega2 - d3 / (omega2 * omega2),
-        ]
     }
 
     /// Position and velocity at local time `s`.
@@ -80,12 +92,15 @@ impl SlideSegment {
             p1 + s * (2.0 * p2 + 3.0 * s * p3),
             2.0 * p2 + 6.0 * s * p3,
         ];
-        let [yp, yp1] = Self::poly_particular(self.omega2, &f.poly, s);
+        let [q0, q1, q2, q3] = self.particular;
+        let yp = q0 + s * (q1 + s * (q2 + s * q3));
+        let yp1 = q1 + s * (2.0 * q2 + 3.0 * s * q3);
+        let mut phase = (1.0, 0.0);
         let (sin_ws, cos_ws, one_minus_cos, harmonic) = if f.has_harmonic() {
             let nu = f.omega;
-            let (sp, cp) = (0.5 * (w + nu) * s).sin_cos();
+            let (sp, cp) = super::trig::sin_cos(0.5 * (w + nu) * s);
             let half_diff = 0.5 * (w - nu) * s;
-            let (sm, cm) = half_diff.sin_cos();
+            let (sm, cm) = super::trig::sin_cos(half_diff);
             let snc = if half_diff.abs() < 1e-4 {
                 1.0 - half_diff * half_diff / 6.0
             } else {
@@ -95,11 +110,12 @@ impl SlideSegment {
             let cos_ws = cp * cm - sp * sm;
             let sin_nu = sp * cm - cp * sm;
             let cos_nu = cp * cm + sp * sm;
+            phase = (cos_nu, sin_nu);
             // K_c = (cos νs - cos Ωs)/(Ω² - ν²), K_c' = (Ω sin Ωs - ν sin νs)/(Ω² - ν²)
-            let kc = s * sp * snc / (w + nu);
-            let kc1 = (w * s * cp * snc + sin_nu) / (w + nu);
+            let kc = s * sp * snc * self.inv_sum;
+            let kc1 = (w * s * cp * snc + sin_nu) * self.inv_sum;
             // K_s = (Ω sin νs - ν sin Ωs)/(Ω(Ω² - ν²)), K_s' = ν K_c
-            let ks = (sin_ws - w * s * cp * snc) / (w * (w + nu));
+            let ks = (sin_ws - w * s * cp * snc) * self.inv_sum * self.inv_omega;
             let (c, d) = (f.cos_amplitude, f.sin_amplitude);
             r[0] += c * cos_nu + d * sin_nu;
             r[1] += nu * (-c * sin_nu + d * cos_nu);
@@ -108,7 +124,7 @@ impl SlideSegment {
             let hv = c * kc1 + d * nu * kc;
             (sin_ws, cos_ws, 1.0 - cos_ws, (hy, hv))
         } else {
-            let (sh, ch) = (0.5 * w * s).sin_cos();
+            let (sh, ch) = super::trig::sin_cos(0.5 * w * s);
             let omc = 2.0 * sh * sh;
             (2.0 * sh * ch, 1.0 - omc, omc, (0.0, 0.0))
         };
@@ -130,6 +146,8 @@ impl SlideSegment {
             a,
             j,
             s: r[2] - self.omega2 * a,
+            cos_nu: phase.0,
+            sin_nu: phase.1,
         }
     }
 
@@ -148,6 +166,8 @@ impl SlideSegment {
             a,
             j: r[1] - self.omega2 * self.v0,
             s: r[2] - self.omega2 * a,
+            cos_nu: 1.0,
+            sin_nu: 0.0,
         }
     }
 
@@ -155,10 +175,18 @@ impl SlideSegment {
     /// from the energy bound `sqrt(v² + Ω² ỹ²) ≤ sqrt(v0² + Ω² ỹ0²) + h max|r̃|` about
     /// ỹ = y - p0/Ω².
     pub fn motion_bounds(&self, h: f64) -> (f64, f64, f64) {
-        let b = self.forcing.bounds(h, true);
+        self.motion_bounds_from(&self.initial_motion(), 0.0, h)
+    }
+
+    /// [`SlideSegment::motion_bounds`] over the window `[s0, s0 + h]`, `at` being the motion
+    /// at s0.
+    pub fn motion_bounds_from(&self, at: &Motion, s0: f64, h: f64) -> (f64, f64, f64) {
+        let b = self.forcing.bounds_from(s0, h, true);
         let w = self.omega;
-        let yt0 = self.y0 - self.forcing.poly[0] / self.omega2;
-        let energy = (self.v0 * self.v0 + self.omega2 * yt0 * yt0).sqrt() + h * b[0];
+        let [p0, p1, p2, p3] = self.forcing.poly;
+        let c = p0 + s0 * (p1 + s0 * (p2 + s0 * p3));
+        let yt0 = at.y - c / self.omega2;
+        let energy = (at.v * at.v + self.omega2 * yt0 * yt0).sqrt() + h * b[0];
         let acc = b[0] + w * energy;
         (acc, b[1] + self.omega2 * energy, b[2] + self.omega2 * acc)
     }

@@ -7,10 +7,11 @@ mod mode;
 mod signal;
 mod simulator;
 mod state;
+mod trig;
 
 pub use events::{first_zero, sign_after, GuardJet, ROOT_TOLERANCE};
 pub use exact::{Motion, SlideSegment};
 pub use mode::{Method, Mode, StickRule};
 pub use signal::{Jet, Signal};
 pub use simulator::{Advance, Event, EventKind, Outputs, Simulator, SolverOptions};
-pub use state::{Excitation, ExcitationSource, InputTrajectory, SolverState};
+pub use state::{Anchor, Excitation, ExcitationSource, InputTrajectory, SolverState};

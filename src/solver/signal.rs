@@ -57,7 +57,7 @@ impl Signal {
             p3,
         ];
         let (c, d) = if self.has_harmonic() {
-            let (sn, cs) = (self.omega * s0).sin_cos();
+            let (sn, cs) = super::trig::sin_cos(self.omega * s0);
             (
                 self.cos_amplitude * cs + self.sin_amplitude * sn,
                 -self.cos_amplitude * sn + self.sin_amplitude * cs,
@@ -84,7 +84,7 @@ impl Signal {
         ];
         if self.has_harmonic() {
             let w = self.omega;
-            let (sn, cs) = (w * s).sin_cos();
+            let (sn, cs) = super::trig::sin_cos(w * s);
             let hc = self.cos_amplitude * cs + self.sin_amplitude * sn;
             let hs = -self.cos_amplitude * sn + self.sin_amplitude * cs;
             j[0] += hc;
@@ -93,6 +93,43 @@ impl Signal {
             j[3] -= w * w * w * hs;
         }
         j
+    }
+
+    /// Value and derivatives at `s` given the harmonic phase `(cos ωs, sin ωs)`.
+    pub fn jet_at_phase(&self, s: f64, cos: f64, sin: f64) -> Jet {
+        let [p0, p1, p2, p3] = self.poly;
+        let mut j = [
+            p0 + s * (p1 + s * (p2 + s * p3)),
+            p1 + s * (2.0 * p2 + 3.0 * s * p3),
+            2.0 * p2 + 6.0 * s * p3,
+            6.0 * p3,
+        ];
+        if self.has_harmonic() {
+            let w = self.omega;
+            let hc = self.cos_amplitude * cos + self.sin_amplitude * sin;
+            let hs = -self.cos_amplitude * sin + self.sin_amplitude * cos;
+            j[0] += hc;
+            j[1] += w * hs;
+            j[2] -= w * w * hc;
+            j[3] -= w * w * w * hs;
+        }
+        j
+    }
+
+    /// Bounds as [`Signal::bounds`] over the window `[s0, s0 + h]`; with `without_constant`
+    /// the value at s0 of the polynomial is left out of the k = 0 bound.
+    pub fn bounds_from(&self, s0: f64, h: f64, without_constant: bool) -> [f64; 4] {
+        let [p0, p1, p2, p3] = self.poly;
+        let shifted = Signal {
+            poly: [
+                p0 + s0 * (p1 + s0 * (p2 + s0 * p3)),
+                p1 + s0 * (2.0 * p2 + 3.0 * s0 * p3),
+                p2 + 3.0 * s0 * p3,
+                p3,
+            ],
+            ..*self
+        };
+        shifted.bounds(h, without_constant)
     }
 
     /// Value at `s`.
@@ -105,7 +142,7 @@ impl Signal {
     pub fn bounds(&self, h: f64, without_constant: bool) -> [f64; 4] {
         let a = self.poly.map(f64::abs);
         let amp = if self.has_harmonic() {
-            self.cos_amplitude.hypot(self.sin_amplitude)
+            self.cos_amplitude.abs() + self.sin_amplitude.abs()
         } else {
             0.0
         };

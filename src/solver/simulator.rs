@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::events::{first_zero, sign_after, GuardJet};
-use super::exact::SlideSegment;
+use super::exact::{Motion, SlideSegment};
 use super::{
     Excitation, ExcitationSource, InputTrajectory, Method, Mode, Signal, SolverState, StickRule,
 };
@@ -137,10 +137,59 @@ enum Piece {
 }
 
 /// Guards of the stick mode: each must stay ≥ 0; at most 8 (Coulomb pairs).
+#[derive(Debug, Clone, Copy, PartialEq)]
 struct StickGuards {
     signals: [Signal; 8],
     exit: [Option<SlidingDirection>; 8],
     len: usize,
+}
+
+/// The closed form of the current mode, derived from the anchor (a cache: never serialized,
+/// rebuilt identically from the state).
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Active {
+    Slide {
+        anchor: f64,
+        dir: SlidingDirection,
+        seg: SlideSegment,
+        acc: Signal,
+        force: Signal,
+        /// Motion at the local time of the current state.
+        last: (f64, Motion),
+        /// What the search has certified ahead.
+        horizon: Horizon,
+    },
+    Stick {
+        anchor: f64,
+        guards: StickGuards,
+        acc: Signal,
+        force: Signal,
+        horizon: Horizon,
+    },
+}
+
+/// What a certified search has established about the local times ahead.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Horizon {
+    /// Nothing yet.
+    Unknown,
+    /// No zero of any guard up to this local time.
+    ClearUntil(f64),
+    /// The first zero is at this local time (guard index; for slides 0 = velocity, 1 = contact).
+    ZeroAt(f64, usize),
+}
+
+impl Horizon {
+    /// For a piece `[s_a, s_b]`: `Some(None)` when known clear, `Some(Some(z, k))` when the
+    /// known first zero lies inside, `None` when a search is needed.
+    fn lookup(self, s_a: f64, s_b: f64) -> Option<Option<(f64, usize)>> {
+        match self {
+            Horizon::ClearUntil(c) if s_b <= c => Some(None),
+            Horizon::ZeroAt(z, _) if s_b < z => Some(None),
+            Horizon::ZeroAt(z, k) if z >= s_a => Some(Some((z, k))),
+            _ => None,
+        }
+    }
 }
 
 /// The friction-wedge suspension in time.
@@ -151,6 +200,7 @@ pub struct Simulator {
     options: SolverOptions,
     excitation: Excitation,
     state: SolverState,
+    active: Option<Active>,
 }
 
 impl Simulator {
@@ -197,6 +247,7 @@ impl Simulator {
             options,
             excitation,
             state: SolverState::initial(initial_displacement, initial_velocity),
+            active: None,
         };
         sim.state.mode = if initial_velocity > 0.0 {
             Mode::Slide(SlidingDirection::Up)
@@ -234,6 +285,9 @@ impl Simulator {
 
     /// Changes the options (method, stick rule, statistics, contact-loss stop) from now on.
     pub fn set_options(&mut self, options: SolverOptions) {
+        if options.stick_rule != self.options.stick_rule {
+            self.active = None;
+        }
         self.options = options;
     }
 
@@ -264,12 +318,26 @@ impl Simulator {
             ));
         }
         self.state = state;
+        self.active = None;
         Ok(())
     }
 
-    /// Sets the host inputs for the coming advance.
+    /// Sets the host inputs for the coming advance; when they describe other functions of
+    /// time, the current mode's closed form is re-rooted at the current state.
     pub fn set_inputs(&mut self, inputs: InputTrajectory) {
+        if !self.state.inputs.same_function(&inputs) {
+            self.reanchor();
+        }
         self.state.inputs = inputs;
+    }
+
+    fn reanchor(&mut self) {
+        self.state.anchor = super::Anchor {
+            time: self.state.time,
+            displacement: self.state.bolster_displacement,
+            velocity: self.state.bolster_velocity,
+        };
+        self.active = None;
     }
 
     /// Advances to `t_end` through every event, calling `on_event` for each mode switch.
@@ -519,77 +587,78 @@ impl Simulator {
     }
 
     fn slide_piece(&mut self, dir: SlidingDirection, t_a: f64, h: f64) -> Piece {
-        let m = *self.coefficients.mode(dir);
-        let (r, acc, force) = self.mode_forcing(dir, t_a);
-        let y0 = self.state.bolster_displacement;
-        let v0 = self.state.bolster_velocity;
-        let seg = SlideSegment::new(m.f, r, y0, v0);
-        let sgn = dir.sign();
-        let (amax, jmax, smax) = seg.motion_bounds(h);
-        let fresh = self.state.fresh_start;
-        let start: GuardJet = if fresh {
-            let a = self.acceleration_at_rest(dir, y0, t_a).jet(0.0);
-            let g1 = (sgn * a[0]).max(0.0);
-            [
-                0.0,
-                g1,
-                if g1 == 0.0 {
-                    (sgn * a[1]).max(0.0)
-                } else {
-                    sgn * a[1]
-                },
-            ]
-        } else {
-            let mo = seg.initial_motion();
-            [sgn * mo.v, sgn * mo.a, sgn * mo.j]
-        };
-        let vel = |s: f64| {
-            if s == 0.0 {
-                start
-            } else {
-                let mo = seg.motion(s);
-                [sgn * mo.v, sgn * mo.a, sgn * mo.j]
-            }
-        };
-        let mut zero = first_zero(vel, h, jmax, smax).map(|s| (s, false));
-        if self.options.stop_at_contact_loss {
-            let ab = acc.bounds(h, false);
-            let fb = force.bounds(h, false);
-            for law in [m.normal_side_frame, m.normal_bolster] {
-                let g = self.params.gravity;
-                let normal = |s: f64| {
-                    let mo = seg.motion(s);
-                    let aj = acc.jet(s);
-                    let fj = force.jet(s);
-                    [
-                        law[0] * mo.y + law[1] * (g + aj[0]) + law[2] * fj[0] + law[3],
-                        law[0] * mo.v + law[1] * aj[1] + law[2] * fj[1],
-                        law[0] * mo.a + law[1] * aj[2] + law[2] * fj[2],
-                    ]
-                };
-                let m2 = law[0].abs() * amax + law[1].abs() * ab[2] + law[2].abs() * fb[2];
-                let m3 = law[0].abs() * jmax + law[1].abs() * ab[3] + law[2].abs() * fb[3];
-                if let Some(s) = first_zero(normal, h, m2, m3) {
-                    if zero.is_none_or(|(z, _)| s < z) {
-                        zero = Some((s, true));
-                    }
-                }
-            }
+        let anchor = self.state.anchor;
+        let cached = matches!(self.active, Some(Active::Slide { anchor: a, dir: d, .. }) if a == anchor.time && d == dir);
+        if !cached {
+            let m = self.coefficients.mode(dir);
+            let (r, acc, force) = self.mode_forcing(dir, anchor.time);
+            let seg = SlideSegment::new(m.f, r, anchor.displacement, anchor.velocity);
+            let last = (0.0, seg.initial_motion());
+            self.active = Some(Active::Slide {
+                anchor: anchor.time,
+                dir,
+                seg,
+                acc,
+                force,
+                last,
+                horizon: Horizon::Unknown,
+            });
         }
+        let Some(Active::Slide {
+            seg,
+            acc,
+            force,
+            last,
+            horizon,
+            ..
+        }) = self.active
+        else {
+            return Piece::ToEnd;
+        };
+        let m = *self.coefficients.mode(dir);
+        let s_a = t_a - anchor.time;
+        let m_a = if last.0 == s_a {
+            last.1
+        } else {
+            seg.motion(s_a)
+        };
+        let fresh = self.state.fresh_start;
+        let zero = match horizon.lookup(s_a, s_a + h) {
+            Some(known) => known.map(|(z, k)| (z - s_a, k == 1)),
+            None => {
+                let window = h.max(self.lookahead());
+                let found = self.slide_search(dir, &seg, &acc, &force, s_a, &m_a, fresh, window);
+                let new_horizon = match found {
+                    Some((z, contact)) => Horizon::ZeroAt(s_a + z, usize::from(contact)),
+                    None => Horizon::ClearUntil(s_a + window),
+                };
+                if let Some(Active::Slide { horizon, .. }) = &mut self.active {
+                    *horizon = new_horizon;
+                }
+                found.filter(|(z, _)| *z <= h)
+            }
+        };
         let end = zero.map_or(h, |(s, _)| s);
         if self.options.track_statistics {
-            self.accumulate_slide(&m, &seg, &acc, &force, end);
+            self.accumulate_slide(&m, &seg, &acc, &force, s_a, end);
         }
-        let (y, v) = seg.state(end);
-        self.state.bolster_displacement = y;
+        let mo = if end == 0.0 {
+            m_a
+        } else {
+            seg.motion(s_a + end)
+        };
+        if let Some(Active::Slide { last, .. }) = &mut self.active {
+            *last = (s_a + end, mo);
+        }
+        self.state.bolster_displacement = mo.y;
         self.state.fresh_start = fresh && end == 0.0;
         match zero {
             None => {
-                self.state.bolster_velocity = v;
+                self.state.bolster_velocity = mo.v;
                 Piece::ToEnd
             }
             Some((s, true)) => {
-                self.state.bolster_velocity = v;
+                self.state.bolster_velocity = mo.v;
                 self.state.time = t_a + s;
                 Piece::ContactLost(t_a + s)
             }
@@ -597,10 +666,104 @@ impl Simulator {
                 let t = t_a + s;
                 self.state.bolster_velocity = 0.0;
                 self.state.time = t;
-                let to = self.decide(y, t);
-                Piece::Event(self.switch(EventKind::VelocityZero, to, t, y))
+                let to = self.decide(mo.y, t);
+                Piece::Event(self.switch(EventKind::VelocityZero, to, t, mo.y))
             }
         }
+    }
+
+    /// How far ahead a search certifies: half a period of the fastest oscillation, when the
+    /// inputs are known beyond the current step (constant); else only the step.
+    fn lookahead(&self) -> f64 {
+        let inputs = &self.state.inputs;
+        let constant = |s: &Signal| s.poly[1..] == [0.0; 3];
+        if !(constant(&inputs.side_frame_acceleration) && constant(&inputs.bolster_external_force))
+        {
+            return 0.0;
+        }
+        let fastest = self
+            .coefficients
+            .up
+            .f
+            .max(self.coefficients.down.f)
+            .sqrt()
+            .max(self.excitation.angular_frequency());
+        std::f64::consts::PI / fastest
+    }
+
+    /// First zero (relative to `s_a`, within `window`) of the sliding velocity or, with
+    /// `stop_at_contact_loss`, of a normal force; `true` marks a contact loss.
+    #[allow(clippy::too_many_arguments)]
+    fn slide_search(
+        &self,
+        dir: SlidingDirection,
+        seg: &SlideSegment,
+        acc: &Signal,
+        force: &Signal,
+        s_a: f64,
+        m_a: &Motion,
+        fresh: bool,
+        window: f64,
+    ) -> Option<(f64, bool)> {
+        let sgn = dir.sign();
+        let (amax, jmax, smax) = seg.motion_bounds_from(m_a, s_a, window);
+        let start: GuardJet = if fresh {
+            let a = self
+                .acceleration_at_rest(dir, m_a.y, s_a + self.state.anchor.time)
+                .jet(0.0);
+            let g1 = (sgn * a[0]).max(0.0);
+            let g2 = if g1 == 0.0 {
+                (sgn * a[1]).max(0.0)
+            } else {
+                sgn * a[1]
+            };
+            [0.0, g1, g2]
+        } else {
+            [sgn * m_a.v, sgn * m_a.a, sgn * m_a.j]
+        };
+        let vel = |s: f64| {
+            if s == 0.0 {
+                start
+            } else {
+                let mo = seg.motion(s_a + s);
+                [sgn * mo.v, sgn * mo.a, sgn * mo.j]
+            }
+        };
+        let mut zero = first_zero(vel, window, jmax, smax).map(|s| (s, false));
+        if self.options.stop_at_contact_loss {
+            let m = self.coefficients.mode(dir);
+            let ab = acc.bounds_from(s_a, window, false);
+            let fb = force.bounds_from(s_a, window, false);
+            let g = self.params.gravity;
+            for law in [m.normal_side_frame, m.normal_bolster] {
+                let normal_at = |s: f64, mo: &Motion| {
+                    let aj = acc.jet_at_phase(s, mo.cos_nu, mo.sin_nu);
+                    let fj = force.jet_at_phase(s, 1.0, 0.0);
+                    [
+                        law[0] * mo.y + law[1] * (g + aj[0]) + law[2] * fj[0] + law[3],
+                        law[0] * mo.v + law[1] * aj[1] + law[2] * fj[1],
+                        law[0] * mo.a + law[1] * aj[2] + law[2] * fj[2],
+                    ]
+                };
+                let n0 = normal_at(s_a, m_a);
+                let normal = |s: f64| {
+                    if s == 0.0 {
+                        n0
+                    } else {
+                        normal_at(s_a + s, &seg.motion(s_a + s))
+                    }
+                };
+                let m2 = law[0].abs() * amax + law[1].abs() * ab[2] + law[2].abs() * fb[2];
+                let m3 = law[0].abs() * jmax + law[1].abs() * ab[3] + law[2].abs() * fb[3];
+                let limit = zero.map_or(window, |(z, _)| z);
+                if let Some(s) = first_zero(normal, limit, m2, m3) {
+                    if zero.is_none_or(|(z, _)| s < z) {
+                        zero = Some((s, true));
+                    }
+                }
+            }
+        }
+        zero
     }
 
     fn switch(&mut self, kind: EventKind, to: Mode, t: f64, y: f64) -> Event {
@@ -612,6 +775,7 @@ impl Simulator {
         if to == Mode::Stick {
             self.state.stick_count += 1;
         }
+        self.reanchor();
         Event {
             time: t,
             kind,
@@ -623,23 +787,80 @@ impl Simulator {
 
     fn stick_piece(&mut self, t_a: f64, h: f64) -> Piece {
         let y = self.state.bolster_displacement;
-        if self.options.stop_at_contact_loss && self.stuck_forces(y, t_a).contact_lost() {
-            return Piece::ContactLost(t_a);
+        let anchor = self.state.anchor.time;
+        let cached = matches!(self.active, Some(Active::Stick { anchor: a, .. }) if a == anchor);
+        if !cached {
+            let guards = self.stick_guards(y, anchor);
+            let acc = self.base_acceleration(anchor);
+            let force = self.external_force(anchor);
+            self.active = Some(Active::Stick {
+                anchor,
+                guards,
+                acc,
+                force,
+                horizon: Horizon::Unknown,
+            });
         }
-        let guards = self.stick_guards(y, t_a);
-        let mut first: Option<(f64, usize)> = None;
-        for (k, sig) in guards.signals[..guards.len].iter().enumerate() {
-            let b = sig.bounds(h, false);
-            let jet = |s: f64| {
-                let j = sig.jet(s);
-                [j[0], j[1], j[2]]
-            };
-            if let Some(s) = first_zero(jet, h, b[2], b[3]) {
-                if first.is_none_or(|(z, _)| s < z) {
-                    first = Some((s, k));
+        let Some(Active::Stick {
+            guards,
+            acc,
+            force,
+            horizon,
+            ..
+        }) = self.active
+        else {
+            return Piece::ToEnd;
+        };
+        let s_a = t_a - anchor;
+        let first = match horizon.lookup(s_a, s_a + h) {
+            Some(known) => known.map(|(z, k)| (z - s_a, k)),
+            None => {
+                let (sin, cos) = if acc.has_harmonic() {
+                    super::trig::sin_cos(acc.omega * s_a)
+                } else {
+                    (0.0, 1.0)
+                };
+                if self.options.stop_at_contact_loss {
+                    // With the band rule a stuck state may lack admissible forces; checked
+                    // at every search (the Coulomb rule's guards exclude it).
+                    let load = Loading {
+                        bolster_displacement: y,
+                        side_frame_acceleration: acc.jet_at_phase(s_a, cos, sin)[0],
+                        bolster_external_force: force.value(s_a),
+                    };
+                    if StaticLine::new(&self.params, &load)
+                        .stuck_forces()
+                        .contact_lost()
+                    {
+                        return Piece::ContactLost(t_a);
+                    }
                 }
+                let window = h.max(self.lookahead());
+                let mut first: Option<(f64, usize)> = None;
+                for (k, sig) in guards.signals[..guards.len].iter().enumerate() {
+                    let b = sig.bounds_from(s_a, window, false);
+                    let j0 = sig.jet_at_phase(s_a, cos, sin);
+                    let jet = |s: f64| {
+                        let j = if s == 0.0 { j0 } else { sig.jet(s_a + s) };
+                        [j[0], j[1], j[2]]
+                    };
+                    let limit = first.map_or(window, |(z, _)| z);
+                    if let Some(s) = first_zero(jet, limit, b[2], b[3]) {
+                        if first.is_none_or(|(z, _)| s < z) {
+                            first = Some((s, k));
+                        }
+                    }
+                }
+                let new_horizon = match first {
+                    Some((z, k)) => Horizon::ZeroAt(s_a + z, k),
+                    None => Horizon::ClearUntil(s_a + window),
+                };
+                if let Some(Active::Stick { horizon, .. }) = &mut self.active {
+                    *horizon = new_horizon;
+                }
+                first.filter(|(z, _)| *z <= h)
             }
-        }
+        };
         let end = first.map_or(h, |(s, _)| s);
         if self.options.track_statistics {
             self.state.integral_displacement += y * end;
@@ -663,6 +884,7 @@ impl Simulator {
         seg: &SlideSegment,
         acc: &Signal,
         force: &Signal,
+        s0: f64,
         len: f64,
     ) {
         if len <= 0.0 {
@@ -676,7 +898,7 @@ impl Simulator {
         for k in 0..subs {
             let mid = (k as f64 + 0.5) * width;
             for (x, w) in GL6 {
-                let s = mid + 0.5 * width * x;
+                let s = s0 + mid + 0.5 * width * x;
                 let (y, v) = seg.state(s);
                 let q = g + acc.value(s);
                 let p = v.abs()

@@ -66,6 +66,45 @@ pub struct InputTrajectory {
     pub bolster_external_force: Signal,
 }
 
+/// Where the closed form of the current mode is rooted: the mode's local signals and motion
+/// are expanded about this point, so continuing from a restored state repeats the arithmetic
+/// of the uninterrupted run exactly.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct Anchor {
+    /// Time [s].
+    pub time: f64,
+    /// Y_b at that time [m].
+    pub displacement: f64,
+    /// Ẏ_b at that time [m/s].
+    pub velocity: f64,
+}
+
+impl InputTrajectory {
+    /// True when both describe the same functions of time (constant signals match whatever
+    /// their reference time).
+    pub fn same_function(&self, other: &InputTrajectory) -> bool {
+        let pairs = [
+            (
+                &self.side_frame_displacement,
+                &other.side_frame_displacement,
+            ),
+            (&self.side_frame_velocity, &other.side_frame_velocity),
+            (
+                &self.side_frame_acceleration,
+                &other.side_frame_acceleration,
+            ),
+            (&self.bolster_external_force, &other.bolster_external_force),
+        ];
+        let constant = |s: &Signal| !s.has_harmonic() && s.poly[1..] == [0.0; 3];
+        let all_constant = pairs.iter().all(|(a, b)| constant(a) && constant(b));
+        if all_constant {
+            pairs.iter().all(|(a, b)| a.poly[0] == b.poly[0])
+        } else {
+            self == other
+        }
+    }
+}
+
 /// Everything that evolves in time.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SolverState {
@@ -97,6 +136,8 @@ pub struct SolverState {
     pub period_integral_displacement_squared: f64,
     /// Host inputs over the current step.
     pub inputs: InputTrajectory,
+    /// Root of the current mode's closed form.
+    pub anchor: Anchor,
 }
 
 impl SolverState {
@@ -117,6 +158,11 @@ impl SolverState {
             period_integral_displacement: 0.0,
             period_integral_displacement_squared: 0.0,
             inputs: InputTrajectory::default(),
+            anchor: Anchor {
+                time: 0.0,
+                displacement,
+                velocity,
+            },
         }
     }
 }

@@ -397,6 +397,7 @@ impl Settings {
         )
         .map_err(|e| e.message)?;
         sim.set_inputs(self.trajectory(0.0));
+        sim.start_at(0.0).map_err(|e| e.message)?;
         Ok(sim)
     }
 
@@ -668,19 +669,41 @@ impl SlaveModel for FrictionWedge {
             .as_ref()
             .ok_or("the simulation is not initialized")?;
         let o = &self.outputs;
-        match (r, order) {
-            (vr::BOLSTER_DISPLACEMENT, 1) => return Ok(o.bolster_velocity),
-            (vr::BOLSTER_DISPLACEMENT, 2) | (vr::BOLSTER_VELOCITY, 1) => {
-                return Ok(o.bolster_acceleration)
+        let k = order as usize;
+        let p = sim.parameters();
+        let gam = p.wedge_displacement_ratio();
+        let bolster = sim.bolster_jet();
+        let exc = sim.excitation_jets();
+        let exact = match r {
+            vr::BOLSTER_DISPLACEMENT => Some(bolster[k]),
+            vr::BOLSTER_VELOCITY => Some(bolster[k + 1]),
+            vr::WEDGE_VERTICAL_DISPLACEMENT => Some(gam * bolster[k]),
+            vr::WEDGE_HORIZONTAL_DISPLACEMENT => Some(p.side_frame_angle.tan() * gam * bolster[k]),
+            vr::EXCITATION_DISPLACEMENT => Some(exc[0][k]),
+            vr::EXCITATION_VELOCITY => Some(exc[1][k]),
+            vr::EXCITATION_ACCELERATION => Some(exc[2][k]),
+            vr::FRICTION_ENERGY if order == 1 => {
+                Some(o.forces.friction_power(p, o.bolster_velocity))
             }
-            _ => {}
+            vr::BOLSTER_ACCELERATION if order == 1 => Some(bolster[3]),
+            _ => None,
+        };
+        if let Some(x) = exact {
+            return Ok(x);
         }
         // One-sided differences along the exact future trajectory (inputs extrapolated with
         // the polynomials of the last step): second-order accurate.
         let base = Self::real_output(o, r)
             .ok_or_else(|| format!("value reference {r} is not a Real output"))?;
         let t = sim.state().time;
-        let dt = 1e-6 * t.abs().max(1.0).min(1e3) * 1e-1;
+        // Step balancing truncation ((ω dt)² ~ 1e-10 / 1e-6) against rounding.
+        let c = sim.coefficients();
+        let fastest =
+            c.up.f
+                .max(c.down.f)
+                .sqrt()
+                .max(sim.excitation().angular_frequency());
+        let dt = if order == 1 { 1e-5 } else { 1e-3 } / fastest;
         let at = |k: f64| -> Result<f64, String> {
             let mut c = sim.clone();
             c.advance_to(t + k * dt, &mut |_| {})
@@ -699,12 +722,7 @@ impl SlaveModel for FrictionWedge {
 
     fn initialize(&mut self, start_time: f64, log: Log) -> Result<(), String> {
         let mut sim = self.settings.simulator()?;
-        if start_time != 0.0 {
-            let mut state = *sim.state();
-            state.time = start_time;
-            state.inputs.reference_time = start_time;
-            sim.set_state(state).map_err(|e| e.message)?;
-        }
+        sim.start_at(start_time).map_err(|e| e.message)?;
         self.harmonic_balance = harmonic_balance(&sim);
         self.outputs = sim.outputs();
         if self.outputs.contact_lost {
@@ -730,6 +748,10 @@ impl SlaveModel for FrictionWedge {
         let t0 = sim.state().time;
         let t_end = t0 + h;
         sim.set_inputs(self.settings.trajectory(t0));
+        // Stop at a loss of contact unless one is already going on (and being tolerated).
+        let mut opts = *sim.options();
+        opts.stop_at_contact_loss = discard || !self.contact_loss_episode;
+        sim.set_options(opts);
         let saved = sim.clone();
         let mut warned = false;
         let events_on = log.enabled(LogCategory::Events);
@@ -739,53 +761,46 @@ impl SlaveModel for FrictionWedge {
             }
         };
         loop {
-            let before = *sim.options();
-            let result = sim.advance_to(t_end, &mut on_event);
-            match result {
+            match sim.advance_to(t_end, &mut on_event) {
                 Err(e) => {
                     *sim = saved;
                     return Err(e.message);
                 }
                 Ok(Advance::Completed) => break,
+                Ok(Advance::ContactLost { time }) if discard => {
+                    self.outputs = sim.outputs();
+                    self.settings.input_derivatives = [[0.0; 3]; 4];
+                    log.log(
+                        LogCategory::Warning,
+                        &format!(
+                            "t = {time:.15} s: a normal force turned negative, the bilateral contact \
+                             model is invalid (contact_loss_action = 1: fmi2Discard)"
+                        ),
+                    );
+                    return Ok(StepOutcome::Discarded {
+                        last_successful_time: time,
+                    });
+                }
                 Ok(Advance::ContactLost { time }) => {
-                    if discard {
-                        self.outputs = sim.outputs();
-                        self.settings.input_derivatives = [[0.0; 3]; 4];
-                        log.log(
-                            LogCategory::Warning,
-                            &format!(
-                                "t = {time:.15} s: a normal force turned negative, the bilateral contact model \
-                                 is invalid (contact_loss_action = 1: fmi2Discard)"
-                            ),
-                        );
-                        return Ok(StepOutcome::Discarded {
-                            last_successful_time: time,
-                        });
-                    }
-                    if !self.contact_loss_episode {
-                        log.log(
-                            LogCategory::Warning,
-                            &format!(
-                                "t = {time:.15} s: contact lost (a normal force turned negative); the \
-                                 bilateral model is invalid while contact_lost = true (warned once per episode)"
-                            ),
-                        );
-                        self.contact_loss_episode = true;
-                        warned = true;
-                    }
-                    // Go on without stopping until the end of the step.
-                    let mut opts = before;
+                    log.log(
+                        LogCategory::Warning,
+                        &format!(
+                            "t = {time:.15} s: contact lost (a normal force turned negative); the \
+                             bilateral model is invalid while contact_lost = true (warned once per \
+                             episode)"
+                        ),
+                    );
+                    self.contact_loss_episode = true;
+                    warned = true;
+                    let mut opts = *sim.options();
                     opts.stop_at_contact_loss = false;
-                    *sim = sim_with_options(sim, opts);
+                    sim.set_options(opts);
                 }
             }
         }
-        let mut opts = *sim.options();
-        opts.stop_at_contact_loss = true;
-        *sim = sim_with_options(sim, opts);
+        // The inputs keep this step's polynomials until the host sets new values, so the
+        // outputs at tc + h are those of the trajectory just integrated.
         self.settings.input_derivatives = [[0.0; 3]; 4];
-        let t = sim.state().time;
-        sim.set_inputs(self.settings.trajectory(t));
         self.refresh_outputs();
         if !self.outputs.contact_lost {
             self.contact_loss_episode = false;
@@ -828,10 +843,4 @@ impl SlaveModel for FrictionWedge {
         }
         Ok(m)
     }
-}
-
-fn sim_with_options(sim: &Simulator, options: SolverOptions) -> Simulator {
-    let mut s = sim.clone();
-    s.set_options(options);
-    s
 }

@@ -211,8 +211,10 @@ impl ModeCoefficients {
             return Err(ModelError::other(
                 "side_frame_angle",
                 format!(
-                    "sliding {dir:?}: cos γ - μ_ws sin γ = {cs:.6} ≤ 0, the wedge self-locks on the \
-                     column (need tan γ < 1/μ_ws)"
+                    "side_frame_angle = {} rad with friction_coefficient_wedge_side_frame = {}: \
+                     sliding {dir:?}, cos γ - μ_ws sin γ = {cs:.6} ≤ 0, the wedge self-locks on the \
+                     column (valid: tan γ < 1/μ_ws)",
+                    p.side_frame_angle, p.friction_coefficient_wedge_side_frame
                 ),
             ));
         }
@@ -220,8 +222,13 @@ impl ModeCoefficients {
             return Err(ModelError::other(
                 "wedge_angle",
                 format!(
-                    "sliding {dir:?}: normal-force denominator R_wb = {:.6} ≤ 0, the wedge self-locks \
-                     (increase wedge_angle or reduce the friction coefficients)",
+                    "wedge_angle = {} rad with friction_coefficient_wedge_bolster = {} and \
+                     friction_coefficient_wedge_side_frame = {}: sliding {dir:?}, the normal-force \
+                     denominator R_wb = {:.6} ≤ 0, the wedge self-locks (increase wedge_angle or \
+                     reduce the friction coefficients)",
+                    p.wedge_angle,
+                    p.friction_coefficient_wedge_bolster,
+                    p.friction_coefficient_wedge_side_frame,
                     self.normal_denominator
                 ),
             ));
@@ -230,17 +237,32 @@ impl ModeCoefficients {
             return Err(ModelError::other(
                 "wedge_angle",
                 format!(
-                    "sliding {dir:?}: effective mass {:.6} kg ≤ 0, the reduced model is ill-posed",
+                    "wedge_angle = {} rad, side_frame_angle = {} rad, friction coefficients {} \
+                     (wedge_side_frame) and {} (wedge_bolster): sliding {dir:?}, the effective mass \
+                     {:.6} kg ≤ 0, the reduced model is ill-posed (the wedge self-locks)",
+                    p.wedge_angle,
+                    p.side_frame_angle,
+                    p.friction_coefficient_wedge_side_frame,
+                    p.friction_coefficient_wedge_bolster,
                     self.effective_mass
                 ),
             ));
         }
         if self.f <= 0.0 {
             return Err(ModelError::other(
-                "parameters",
+                "wedge_angle",
                 format!(
-                    "sliding {dir:?}: effective stiffness f = {:.6} 1/s² ≤ 0, the reduced model has \
-                     no restoring force",
+                    "wedge_angle = {} rad, side_frame_angle = {} rad, friction coefficients {} \
+                     (wedge_side_frame) and {} (wedge_bolster), wedge_spring_stiffness = {} N/m, \
+                     bolster_spring_stiffness = {} N/m: sliding {dir:?}, the effective stiffness \
+                     f = {:.6} 1/s² ≤ 0, the reduced model has no restoring force (the wedge \
+                     self-locks)",
+                    p.wedge_angle,
+                    p.side_frame_angle,
+                    p.friction_coefficient_wedge_side_frame,
+                    p.friction_coefficient_wedge_bolster,
+                    p.wedge_spring_stiffness,
+                    p.bolster_spring_stiffness,
                     self.f
                 ),
             ));

@@ -100,6 +100,8 @@ pub fn first_zero(g: impl Fn(f64) -> GuardJet, h: f64, m2: f64, m3: f64) -> Opti
         s = next;
         jet = jn;
     }
+    // So many certified steps means g stayed within rounding of zero over a long stretch
+    // (steps shrink like sqrt(g)): that is a zero for every purpose.
     Some(s)
 }
 

@@ -4,7 +4,24 @@
 //! responses to the polynomial and harmonic parts written so that they stay accurate at and
 //! near the resonance ω = Ω (sinc forms instead of `1/(Ω² - ω²)`).
 
+use serde::{Deserialize, Serialize};
+
 use super::signal::Signal;
+
+/// The last sines and cosines a segment evaluation used, for advancing them by rotation on a
+/// uniform grid. Part of the solver state (so that a restored state continues bit-identically).
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct TrigCache {
+    s: f64,
+    step: f64,
+    t1: (f64, f64),
+    t2: (f64, f64),
+    r1: (f64, f64),
+    r2: (f64, f64),
+    rotations: u32,
+    valid: bool,
+    rotation_valid: bool,
+}
 
 /// One sliding segment starting at local time 0 with state (y0, v0).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -24,6 +41,8 @@ pub struct SlideSegment {
     inv_omega: f64,
     /// 1/(Ω + ν) of the harmonic part (0 without one).
     inv_sum: f64,
+    /// Away from resonance: `y = a1 cos Ωs + b1 sin Ωs + cc cos νs + dd sin νs + Y_p(s)`.
+    direct: Option<[f64; 4]>,
 }
 
 /// Position, velocity, acceleration, jerk and its derivative at one instant.
@@ -58,6 +77,24 @@ impl SlideSegment {
             p3 / omega2,
         ];
         let omega = omega2.sqrt();
+        let nu = forcing.omega;
+        // The direct form loses at most a factor 10 to cancellation when |Ω² - ν²| ≥ 0.1 Ω²;
+        // closer to resonance the sinc form is used.
+        let detuning = omega2 - nu * nu;
+        let direct = if !forcing.has_harmonic() {
+            Some([y0 - particular[0], (v0 - particular[1]) / omega, 0.0, 0.0])
+        } else if detuning.abs() >= 0.1 * omega2 {
+            let cc = forcing.cos_amplitude / detuning;
+            let dd = forcing.sin_amplitude / detuning;
+            Some([
+                y0 - particular[0] - cc,
+                (v0 - particular[1] - nu * dd) / omega,
+                cc,
+                dd,
+            ])
+        } else {
+            None
+        };
         Self {
             omega2,
             omega,
@@ -69,10 +106,11 @@ impl SlideSegment {
             particular,
             inv_omega: 1.0 / omega,
             inv_sum: if forcing.has_harmonic() {
-                1.0 / (omega + forcing.omega)
+                1.0 / (omega + nu)
             } else {
                 0.0
             },
+            direct,
         }
     }
 
@@ -82,8 +120,108 @@ impl SlideSegment {
         (m.y, m.v)
     }
 
+    /// Rates k1, k2 of the angles θ1 = k1 s, θ2 = k2 s whose sines and cosines the closed
+    /// form needs: ½(Ω+ν), ½(Ω−ν) with a harmonic, else ½Ω (θ2 unused).
+    fn rates(&self) -> (f64, f64) {
+        if self.direct.is_some() {
+            (self.omega, self.forcing.omega)
+        } else if self.forcing.has_harmonic() {
+            (
+                0.5 * (self.omega + self.forcing.omega),
+                0.5 * (self.omega - self.forcing.omega),
+            )
+        } else {
+            (0.5 * self.omega, 0.0)
+        }
+    }
+
     /// Full motion jet at `s` (acceleration and higher from the equation of motion).
     pub fn motion(&self, s: f64) -> Motion {
+        let (k1, k2) = self.rates();
+        let t2 = if self.forcing.has_harmonic() {
+            (k2 * s).sin_cos()
+        } else {
+            (0.0, 1.0)
+        };
+        self.motion_trig(s, (k1 * s).sin_cos(), t2)
+    }
+
+    /// [`SlideSegment::motion`], with the sines and cosines advanced by rotation when `s`
+    /// follows the previous evaluation by the same step (recomputed exactly every 32nd
+    /// call, so the rotation error stays below ~1e-14).
+    pub fn motion_cached(&self, cache: &mut TrigCache, s: f64) -> Motion {
+        let (k1, k2) = self.rates();
+        let harmonic = self.forcing.has_harmonic();
+        let step = s - cache.s;
+        // Steps of a uniform grid in absolute time differ by rounding (ulp of t): rotate by
+        // the cached step and correct by the small difference to second order.
+        let same_step = cache.valid
+            && cache.rotation_valid
+            && (step - cache.step).abs() <= 1e-9 * cache.step.abs();
+        let rot = |(a, b): (f64, f64), (c, d): (f64, f64)| (a * d + b * c, b * d - a * c);
+        let small = |e: f64| (e, 1.0 - 0.5 * e * e);
+        let (t1, t2) = if same_step && cache.rotations < 32 {
+            cache.rotations += 1;
+            let d = step - cache.step;
+            (
+                rot(rot(cache.t1, cache.r1), small(k1 * d)),
+                rot(rot(cache.t2, cache.r2), small(k2 * d)),
+            )
+        } else {
+            let t1 = (k1 * s).sin_cos();
+            let t2 = if harmonic {
+                (k2 * s).sin_cos()
+            } else {
+                (0.0, 1.0)
+            };
+            if cache.valid && step > 0.0 && !same_step {
+                cache.r1 = (k1 * step).sin_cos();
+                cache.r2 = if harmonic {
+                    (k2 * step).sin_cos()
+                } else {
+                    (0.0, 1.0)
+                };
+                cache.step = step;
+                cache.rotation_valid = true;
+            }
+            cache.rotations = 0;
+            (t1, t2)
+        };
+        cache.s = s;
+        cache.t1 = t1;
+        cache.t2 = t2;
+        cache.valid = true;
+        self.motion_trig(s, t1, t2)
+    }
+
+    /// The closed form at `s` from (sin, cos) of θ1 and θ2.
+    fn motion_trig(&self, s: f64, t1: (f64, f64), t2: (f64, f64)) -> Motion {
+        if let Some([a1, b1, cc, dd]) = self.direct {
+            let f = &self.forcing;
+            let (w, nu) = (self.omega, f.omega);
+            let [p0, p1, p2, p3] = f.poly;
+            let [q0, q1, q2, q3] = self.particular;
+            let ((s1, c1), (s2, c2)) = (t1, t2);
+            let y = a1 * c1 + b1 * s1 + cc * c2 + dd * s2 + (q0 + s * (q1 + s * (q2 + s * q3)));
+            let v = w * (b1 * c1 - a1 * s1)
+                + nu * (dd * c2 - cc * s2)
+                + (q1 + s * (2.0 * q2 + 3.0 * s * q3));
+            let (c, d) = (f.cos_amplitude, f.sin_amplitude);
+            let h = c * c2 + d * s2;
+            let r0 = p0 + s * (p1 + s * (p2 + s * p3)) + h;
+            let r1 = p1 + s * (2.0 * p2 + 3.0 * s * p3) + nu * (d * c2 - c * s2);
+            let r2 = 2.0 * p2 + 6.0 * s * p3 - nu * nu * h;
+            let a = r0 - self.omega2 * y;
+            return Motion {
+                y,
+                v,
+                a,
+                j: r1 - self.omega2 * v,
+                s: r2 - self.omega2 * a,
+                cos_nu: c2,
+                sin_nu: s2,
+            };
+        }
         let w = self.omega;
         let f = &self.forcing;
         let [p0, p1, p2, p3] = f.poly;
@@ -98,9 +236,9 @@ impl SlideSegment {
         let mut phase = (1.0, 0.0);
         let (sin_ws, cos_ws, one_minus_cos, harmonic) = if f.has_harmonic() {
             let nu = f.omega;
-            let (sp, cp) = super::trig::sin_cos(0.5 * (w + nu) * s);
+            let (sp, cp) = t1;
             let half_diff = 0.5 * (w - nu) * s;
-            let (sm, cm) = super::trig::sin_cos(half_diff);
+            let (sm, cm) = t2;
             let snc = if half_diff.abs() < 1e-4 {
                 1.0 - half_diff * half_diff / 6.0
             } else {
@@ -124,14 +262,15 @@ impl SlideSegment {
             let hv = c * kc1 + d * nu * kc;
             (sin_ws, cos_ws, 1.0 - cos_ws, (hy, hv))
         } else {
-            let (sh, ch) = super::trig::sin_cos(0.5 * w * s);
+            let (sh, ch) = t1;
             let omc = 2.0 * sh * sh;
             (2.0 * sh * ch, 1.0 - omc, omc, (0.0, 0.0))
         };
-        let y =
-            self.y0 * cos_ws + self.v0 * sin_ws / w + (yp - self.yp0) + self.yp0 * one_minus_cos
-                - self.yp1 * sin_ws / w
-                + harmonic.0;
+        let y = self.y0 * cos_ws
+            + (self.v0 - self.yp1) * sin_ws * self.inv_omega
+            + (yp - self.yp0)
+            + self.yp0 * one_minus_cos
+            + harmonic.0;
         let v = -self.y0 * w * sin_ws
             + self.v0 * cos_ws
             + (yp1 - self.yp1)
@@ -188,6 +327,22 @@ impl SlideSegment {
         let yt0 = at.y - c / self.omega2;
         let energy = (at.v * at.v + self.omega2 * yt0 * yt0).sqrt() + h * b[0];
         let acc = b[0] + w * energy;
-        (acc, b[1] + self.omega2 * energy, b[2] + self.omega2 * acc)
+        let (mut amax, mut jmax, mut smax) =
+            (acc, b[1] + self.omega2 * energy, b[2] + self.omega2 * acc);
+        if let Some([a1, b1, cc, dd]) = self.direct {
+            // Term by term from the direct form: y = a1 cos Ωs + b1 sin Ωs + cc cos νs +
+            // dd sin νs + Y_p(s), Y_p cubic.
+            let hom = a1.hypot(b1);
+            let har = cc.hypot(dd);
+            let nu = self.forcing.omega.abs();
+            let q = self.particular;
+            let reach = s0.abs() + h;
+            amax = amax.min(
+                self.omega2 * hom + nu * nu * har + 2.0 * q[2].abs() + 6.0 * q[3].abs() * reach,
+            );
+            jmax = jmax.min(self.omega2 * w * hom + nu * nu * nu * har + 6.0 * q[3].abs());
+            smax = smax.min(self.omega2 * self.omega2 * hom + nu * nu * nu * nu * har);
+        }
+        (amax, jmax, smax)
     }
 }

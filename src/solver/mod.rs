@@ -7,10 +7,9 @@ mod mode;
 mod signal;
 mod simulator;
 mod state;
-mod trig;
 
 pub use events::{first_zero, sign_after, GuardJet, ROOT_TOLERANCE};
-pub use exact::{Motion, SlideSegment};
+pub use exact::{Motion, SlideSegment, TrigCache};
 pub use mode::{Method, Mode, StickRule};
 pub use signal::{Jet, Signal};
 pub use simulator::{Advance, Event, EventKind, Outputs, Simulator, SolverOptions};

@@ -57,7 +57,7 @@ impl Signal {
             p3,
         ];
         let (c, d) = if self.has_harmonic() {
-            let (sn, cs) = super::trig::sin_cos(self.omega * s0);
+            let (sn, cs) = (self.omega * s0).sin_cos();
             (
                 self.cos_amplitude * cs + self.sin_amplitude * sn,
                 -self.cos_amplitude * sn + self.sin_amplitude * cs,
@@ -84,7 +84,7 @@ impl Signal {
         ];
         if self.has_harmonic() {
             let w = self.omega;
-            let (sn, cs) = super::trig::sin_cos(w * s);
+            let (sn, cs) = (w * s).sin_cos();
             let hc = self.cos_amplitude * cs + self.sin_amplitude * sn;
             let hs = -self.cos_amplitude * sn + self.sin_amplitude * cs;
             j[0] += hc;

@@ -201,6 +201,8 @@ pub struct Simulator {
     excitation: Excitation,
     state: SolverState,
     active: Option<Active>,
+    /// Initial bolster displacement and velocity.
+    initial: (f64, f64),
 }
 
 impl Simulator {
@@ -248,19 +250,52 @@ impl Simulator {
             excitation,
             state: SolverState::initial(initial_displacement, initial_velocity),
             active: None,
+            initial: (initial_displacement, initial_velocity),
         };
-        sim.state.mode = if initial_velocity > 0.0 {
+        sim.decide_initial_mode();
+        Ok(sim)
+    }
+
+    /// The mode at the start, from the initial velocity, else by the stick rule with the
+    /// current inputs.
+    fn decide_initial_mode(&mut self) {
+        let (t, y, v) = (
+            self.state.time,
+            self.state.bolster_displacement,
+            self.state.bolster_velocity,
+        );
+        self.state.mode = if v > 0.0 {
             Mode::Slide(SlidingDirection::Up)
-        } else if initial_velocity < 0.0 {
+        } else if v < 0.0 {
             Mode::Slide(SlidingDirection::Down)
         } else {
-            sim.decide(initial_displacement, 0.0)
+            self.decide(y, t)
         };
-        sim.state.fresh_start = initial_velocity == 0.0;
-        if sim.state.mode == Mode::Stick {
-            sim.state.stick_count = 1;
+        self.state.fresh_start = v == 0.0;
+        self.state.stick_count = u64::from(self.state.mode == Mode::Stick);
+        self.active = None;
+    }
+
+    /// Restarts from the initial state at `start_time` with the current inputs (their
+    /// polynomials taken about `start_time`), deciding the initial mode there.
+    pub fn start_at(&mut self, start_time: f64) -> Result<(), ModelError> {
+        if !start_time.is_finite() {
+            return Err(ModelError::invalid(
+                "startTime",
+                start_time,
+                "a finite number",
+            ));
         }
-        Ok(sim)
+        let mut inputs = self.state.inputs;
+        inputs.reference_time = start_time;
+        let mut state = SolverState::initial(self.initial.0, self.initial.1);
+        state.time = start_time;
+        state.start_time = start_time;
+        state.anchor.time = start_time;
+        state.inputs = inputs;
+        self.state = state;
+        self.decide_initial_mode();
+        Ok(())
     }
 
     /// The parameters.
@@ -285,7 +320,8 @@ impl Simulator {
 
     /// Changes the options (method, stick rule, statistics, contact-loss stop) from now on.
     pub fn set_options(&mut self, options: SolverOptions) {
-        if options.stick_rule != self.options.stick_rule {
+        if options != self.options {
+            // Guards and certified horizons depend on the options.
             self.active = None;
         }
         self.options = options;
@@ -337,6 +373,7 @@ impl Simulator {
             displacement: self.state.bolster_displacement,
             velocity: self.state.bolster_velocity,
         };
+        self.state.trig = super::TrigCache::default();
         self.active = None;
     }
 
@@ -352,6 +389,9 @@ impl Simulator {
                 t_end,
                 "finite and ≥ the current time",
             ));
+        }
+        if self.fast_slide_to(t_end) {
+            return Ok(Advance::Completed);
         }
         let mut events = 0u64;
         while self.state.time < t_end {
@@ -397,6 +437,47 @@ impl Simulator {
         Ok(Advance::Completed)
     }
 
+    /// The common case on a fine grid: the closed form cached, the certified horizon beyond
+    /// `t_end`, nothing to integrate: evaluate (or, stuck, just move the time) and return.
+    fn fast_slide_to(&mut self, t_end: f64) -> bool {
+        if self.options.track_statistics || self.options.method != Method::Exact {
+            return false;
+        }
+        let anchor = self.state.anchor.time;
+        let s_a = self.state.time - anchor;
+        let s_b = t_end - anchor;
+        let Mode::Slide(dir) = self.state.mode else {
+            // Stuck: nothing moves; only the certified horizon must cover the step.
+            let covered = matches!(self.active, Some(Active::Stick { anchor: a, horizon, .. })
+                if a == anchor && horizon.lookup(s_a, s_b) == Some(None));
+            if covered {
+                self.state.time = t_end;
+            }
+            return covered;
+        };
+        let Some(Active::Slide {
+            anchor: a,
+            dir: d,
+            seg,
+            last,
+            horizon,
+            ..
+        }) = &mut self.active
+        else {
+            return false;
+        };
+        if *a != anchor || *d != dir || last.0 != s_a || horizon.lookup(s_a, s_b) != Some(None) {
+            return false;
+        }
+        let mo = seg.motion_cached(&mut self.state.trig, s_b);
+        *last = (s_b, mo);
+        self.state.bolster_displacement = mo.y;
+        self.state.bolster_velocity = mo.v;
+        self.state.fresh_start = false;
+        self.state.time = t_end;
+        true
+    }
+
     fn next_period_boundary(&self) -> Option<f64> {
         let e = &self.excitation;
         if !self.options.track_statistics
@@ -405,7 +486,7 @@ impl Simulator {
         {
             return None;
         }
-        Some((self.state.completed_periods + 1) as f64 / e.frequency)
+        Some(self.state.start_time + (self.state.completed_periods + 1) as f64 / e.frequency)
     }
 
     /// Side-frame acceleration Ÿ_s as a signal in local time from `t`.
@@ -604,6 +685,43 @@ impl Simulator {
                 horizon: Horizon::Unknown,
             });
         }
+        let s_a = t_a - anchor.time;
+        let fresh = self.state.fresh_start;
+        // Search (only when the certified horizon does not already cover this piece).
+        let (zero, m_a, new_horizon) = {
+            let Some(Active::Slide {
+                seg,
+                acc,
+                force,
+                last,
+                horizon,
+                ..
+            }) = &self.active
+            else {
+                return Piece::ToEnd;
+            };
+            let m_a = if last.0 == s_a {
+                last.1
+            } else {
+                seg.motion(s_a)
+            };
+            match horizon.lookup(s_a, s_a + h) {
+                Some(known) => (known.map(|(z, k)| (z - s_a, k == 1)), m_a, None),
+                None => {
+                    let window = h.max(self.lookahead());
+                    let found = self.slide_search(dir, seg, acc, force, s_a, &m_a, fresh, window);
+                    let hz = match found {
+                        Some((z, contact)) => Horizon::ZeroAt(s_a + z, usize::from(contact)),
+                        None => Horizon::ClearUntil(s_a + window),
+                    };
+                    (found.filter(|(z, _)| *z <= h), m_a, Some(hz))
+                }
+            }
+        };
+        let end = zero.map_or(h, |(s, _)| s);
+        let track = self.options.track_statistics;
+        let g = self.params.gravity;
+        let law = &self.coefficients.mode(dir).friction_power_per_speed;
         let Some(Active::Slide {
             seg,
             acc,
@@ -611,45 +729,25 @@ impl Simulator {
             last,
             horizon,
             ..
-        }) = self.active
+        }) = &mut self.active
         else {
             return Piece::ToEnd;
         };
-        let m = *self.coefficients.mode(dir);
-        let s_a = t_a - anchor.time;
-        let m_a = if last.0 == s_a {
-            last.1
-        } else {
-            seg.motion(s_a)
-        };
-        let fresh = self.state.fresh_start;
-        let zero = match horizon.lookup(s_a, s_a + h) {
-            Some(known) => known.map(|(z, k)| (z - s_a, k == 1)),
-            None => {
-                let window = h.max(self.lookahead());
-                let found = self.slide_search(dir, &seg, &acc, &force, s_a, &m_a, fresh, window);
-                let new_horizon = match found {
-                    Some((z, contact)) => Horizon::ZeroAt(s_a + z, usize::from(contact)),
-                    None => Horizon::ClearUntil(s_a + window),
-                };
-                if let Some(Active::Slide { horizon, .. }) = &mut self.active {
-                    *horizon = new_horizon;
-                }
-                found.filter(|(z, _)| *z <= h)
-            }
-        };
-        let end = zero.map_or(h, |(s, _)| s);
-        if self.options.track_statistics {
-            self.accumulate_slide(&m, &seg, &acc, &force, s_a, end);
+        if let Some(hz) = new_horizon {
+            *horizon = hz;
+        }
+        if track {
+            let (e, iy, iy2) = slide_integrals(law, seg, acc, force, g, s_a, end);
+            self.state.friction_energy += e;
+            self.state.integral_displacement += iy;
+            self.state.integral_displacement_squared += iy2;
         }
         let mo = if end == 0.0 {
             m_a
         } else {
-            seg.motion(s_a + end)
+            seg.motion_cached(&mut self.state.trig, s_a + end)
         };
-        if let Some(Active::Slide { last, .. }) = &mut self.active {
-            *last = (s_a + end, mo);
-        }
+        *last = (s_a + end, mo);
         self.state.bolster_displacement = mo.y;
         self.state.fresh_start = fresh && end == 0.0;
         match zero {
@@ -672,7 +770,7 @@ impl Simulator {
         }
     }
 
-    /// How far ahead a search certifies: half a period of the fastest oscillation, when the
+    /// How far ahead a search certifies: one period of the fastest oscillation, when the
     /// inputs are known beyond the current step (constant); else only the step.
     fn lookahead(&self) -> f64 {
         let inputs = &self.state.inputs;
@@ -688,7 +786,7 @@ impl Simulator {
             .max(self.coefficients.down.f)
             .sqrt()
             .max(self.excitation.angular_frequency());
-        std::f64::consts::PI / fastest
+        2.0 * std::f64::consts::PI / fastest
     }
 
     /// First zero (relative to `s_a`, within `window`) of the sliding velocity or, with
@@ -737,7 +835,7 @@ impl Simulator {
             let g = self.params.gravity;
             for law in [m.normal_side_frame, m.normal_bolster] {
                 let normal_at = |s: f64, mo: &Motion| {
-                    let aj = acc.jet_at_phase(s, mo.cos_nu, mo.sin_nu);
+                    let aj = base_acceleration_at(acc, seg, s, mo);
                     let fj = force.jet_at_phase(s, 1.0, 0.0);
                     [
                         law[0] * mo.y + law[1] * (g + aj[0]) + law[2] * fj[0] + law[3],
@@ -816,7 +914,7 @@ impl Simulator {
             Some(known) => known.map(|(z, k)| (z - s_a, k)),
             None => {
                 let (sin, cos) = if acc.has_harmonic() {
-                    super::trig::sin_cos(acc.omega * s_a)
+                    (acc.omega * s_a).sin_cos()
                 } else {
                     (0.0, 1.0)
                 };
@@ -875,43 +973,6 @@ impl Simulator {
                 Piece::Event(self.switch(EventKind::StickExit, Mode::Slide(dir), t, y))
             }
         }
-    }
-
-    /// Adds friction energy and displacement integrals over [0, len] of a slide.
-    fn accumulate_slide(
-        &mut self,
-        m: &ModeCoefficients,
-        seg: &SlideSegment,
-        acc: &Signal,
-        force: &Signal,
-        s0: f64,
-        len: f64,
-    ) {
-        if len <= 0.0 {
-            return;
-        }
-        let fastest = seg.omega2.sqrt().max(acc.omega.abs());
-        let subs = ((len * fastest / 0.5).ceil() as usize).clamp(1, 1 << 20);
-        let width = len / subs as f64;
-        let g = self.params.gravity;
-        let (mut e, mut iy, mut iy2) = (0.0, 0.0, 0.0);
-        for k in 0..subs {
-            let mid = (k as f64 + 0.5) * width;
-            for (x, w) in GL6 {
-                let s = s0 + mid + 0.5 * width * x;
-                let (y, v) = seg.state(s);
-                let q = g + acc.value(s);
-                let p = v.abs()
-                    * ModeCoefficients::eval(&m.friction_power_per_speed, y, q, force.value(s));
-                e += w * p;
-                iy += w * y;
-                iy2 += w * y * y;
-            }
-        }
-        let half = 0.5 * width;
-        self.state.friction_energy += half * e;
-        self.state.integral_displacement += half * iy;
-        self.state.integral_displacement_squared += half * iy2;
     }
 
     /// The paper's method: classical RK4 with a fixed step of 0.001 in τ = ω0 t; a mode switch
@@ -974,6 +1035,18 @@ impl Simulator {
             self.state.bolster_displacement = y1;
             self.state.time = t1;
             self.state.fresh_start = false;
+            if self.options.stop_at_contact_loss {
+                // First order, like the method: checked at the end of each step.
+                let q = self.params.gravity + acc.value(hk);
+                let fe = force.value(hk);
+                let lost = [m.normal_side_frame, m.normal_bolster]
+                    .iter()
+                    .any(|law| ModeCoefficients::eval(law, y1, q, fe) < 0.0);
+                if lost {
+                    self.state.bolster_velocity = v1;
+                    return Piece::ContactLost(t1);
+                }
+            }
             if dir.sign() * v1 > 0.0 {
                 self.state.bolster_velocity = v1;
                 continue;
@@ -998,6 +1071,59 @@ impl Simulator {
 
     fn stuck_forces(&self, y: f64, t: f64) -> ContactForces {
         StaticLine::new(&self.params, &self.loading(y, t)).stuck_forces()
+    }
+
+    /// Y_b and its first three time derivatives now (zero rates while stuck).
+    pub fn bolster_jet(&self) -> [f64; 4] {
+        let y = self.state.bolster_displacement;
+        let Mode::Slide(dir) = self.state.mode else {
+            return [y, 0.0, 0.0, 0.0];
+        };
+        let m = self.coefficients.mode(dir);
+        let t = self.state.time;
+        let acc = self.base_acceleration(t).jet(0.0);
+        let force = self.external_force(t).jet(0.0);
+        let v = self.state.bolster_velocity;
+        let q = self.params.gravity + acc[0];
+        let a = ModeCoefficients::eval(&m.acceleration, y, q, force[0]);
+        let j = -m.f * v - m.l * acc[1] + m.e * force[1];
+        [y, v, a, j]
+    }
+
+    /// Side-frame displacement, velocity and acceleration now, each with its first two time
+    /// derivatives (of its own signal: with inputs, of the host's polynomial for it).
+    pub fn excitation_jets(&self) -> [[f64; 3]; 3] {
+        let t = self.state.time;
+        match self.excitation.source {
+            ExcitationSource::InternalHarmonic => {
+                let w = self.excitation.angular_frequency();
+                let x = Signal {
+                    omega: w,
+                    cos_amplitude: self.excitation.amplitude,
+                    sin_amplitude: 0.0,
+                    poly: [0.0; 4],
+                };
+                let j = x.jet(t);
+                [
+                    [j[0], j[1], j[2]],
+                    [j[1], j[2], j[3]],
+                    [j[2], j[3], w.powi(4) * j[0]],
+                ]
+            }
+            ExcitationSource::Inputs => {
+                let i = &self.state.inputs;
+                let dt = t - i.reference_time;
+                let f = |s: &Signal| {
+                    let j = s.jet(dt);
+                    [j[0], j[1], j[2]]
+                };
+                [
+                    f(&i.side_frame_displacement),
+                    f(&i.side_frame_velocity),
+                    f(&i.side_frame_acceleration),
+                ]
+            }
+        }
     }
 
     /// Every output at the current time.
@@ -1077,5 +1203,64 @@ impl Simulator {
             db((mean_square - mean * mean).max(0.0).sqrt()),
             db(mean_square.max(0.0).sqrt()),
         )
+    }
+}
+
+/// Gauss–Legendre 4-point nodes and weights on [-1, 1].
+const GL4: [(f64, f64); 4] = [
+    (-0.861_136_311_594_052_6, 0.347_854_845_137_453_85),
+    (-0.339_981_043_584_856_3, 0.652_145_154_862_546_1),
+    (0.339_981_043_584_856_3, 0.652_145_154_862_546_1),
+    (0.861_136_311_594_052_6, 0.347_854_845_137_453_85),
+];
+
+/// Friction energy, ∫Y_b and ∫Y_b² over the local times [s0, s0 + len] of a slide, by
+/// Gauss–Legendre quadrature: 4 points when the piece spans ≤ 0.5 rad of the fastest
+/// frequency in the integrand (Ω + ν), else 6 points per sub-interval of ≤ 1 rad (relative
+/// quadrature error below 1e-14 either way).
+fn slide_integrals(
+    law: &[f64; 4],
+    seg: &SlideSegment,
+    acc: &Signal,
+    force: &Signal,
+    g: f64,
+    s0: f64,
+    len: f64,
+) -> (f64, f64, f64) {
+    if len <= 0.0 {
+        return (0.0, 0.0, 0.0);
+    }
+    let fastest = seg.omega2.sqrt() + acc.omega.abs();
+    let span = len * fastest;
+    let (nodes, subs): (&[(f64, f64)], usize) = if span <= 0.5 {
+        (&GL4, 1)
+    } else {
+        (&GL6, (span.ceil() as usize).clamp(1, 1 << 20))
+    };
+    let width = len / subs as f64;
+    let (mut e, mut iy, mut iy2) = (0.0, 0.0, 0.0);
+    for k in 0..subs {
+        let mid = s0 + (k as f64 + 0.5) * width;
+        for &(x, w) in nodes {
+            let s = mid + 0.5 * width * x;
+            let mo = seg.motion(s);
+            let q = g + base_acceleration_at(acc, seg, s, &mo)[0];
+            let p = mo.v.abs() * ModeCoefficients::eval(law, mo.y, q, force.value(s));
+            e += w * p;
+            iy += w * mo.y;
+            iy2 += w * mo.y * mo.y;
+        }
+    }
+    let half = 0.5 * width;
+    (half * e, half * iy, half * iy2)
+}
+
+/// The base-acceleration jet at `s`, reusing the harmonic phase of the motion when the
+/// segment's forcing carries the same harmonic.
+fn base_acceleration_at(acc: &Signal, seg: &SlideSegment, s: f64, mo: &Motion) -> super::Jet {
+    if acc.has_harmonic() && seg.forcing.has_harmonic() && acc.omega == seg.forcing.omega {
+        acc.jet_at_phase(s, mo.cos_nu, mo.sin_nu)
+    } else {
+        acc.jet(s)
     }
 }

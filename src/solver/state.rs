@@ -110,6 +110,8 @@ impl InputTrajectory {
 pub struct SolverState {
     /// Time t [s].
     pub time: f64,
+    /// Start time of the simulation [s] (excitation periods are counted from it).
+    pub start_time: f64,
     /// Bolster displacement relative to the side frame Y_b [m].
     pub bolster_displacement: f64,
     /// Bolster velocity relative to the side frame Ẏ_b [m/s].
@@ -138,6 +140,8 @@ pub struct SolverState {
     pub inputs: InputTrajectory,
     /// Root of the current mode's closed form.
     pub anchor: Anchor,
+    /// Trigonometric values of the last evaluation of the closed form.
+    pub trig: super::exact::TrigCache,
 }
 
 impl SolverState {
@@ -145,6 +149,7 @@ impl SolverState {
     pub fn initial(displacement: f64, velocity: f64) -> Self {
         Self {
             time: 0.0,
+            start_time: 0.0,
             bolster_displacement: displacement,
             bolster_velocity: velocity,
             mode: Mode::Stick,
@@ -163,6 +168,7 @@ impl SolverState {
                 displacement,
                 velocity,
             },
+            trig: super::exact::TrigCache::default(),
         }
     }
 }

@@ -1,0 +1,97 @@
+//! Native cost of the solver: 10 s of simulated time at A = 15 mm, f = 7 Hz (Table 1) on a
+//! 1 ms output grid, median over many runs. Run with `scripts/bench` (or
+//! `cargo bench --bench solver`).
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use friction_wedge::model::Parameters;
+use friction_wedge::solver::{Event, Excitation, Method, Simulator, SolverOptions};
+
+const STEPS: usize = 10_000;
+const DT: f64 = 1e-3;
+
+/// Runs 10 s on the grid; returns (displacements, events).
+fn run(options: SolverOptions) -> (Vec<f64>, u64) {
+    let mut sim = Simulator::new(
+        Parameters::default(),
+        Excitation::default(),
+        options,
+        0.0,
+        0.0,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let mut ys = Vec::with_capacity(STEPS);
+    let mut events = 0;
+    for k in 1..=STEPS {
+        sim.advance_to(k as f64 * DT, &mut |_: &Event| events += 1)
+            .unwrap_or_else(|e| panic!("{e}"));
+        ys.push(sim.state().bolster_displacement);
+    }
+    (ys, events)
+}
+
+fn median_ms(runs: usize, options: SolverOptions) -> (f64, f64, f64) {
+    let mut times: Vec<f64> = (0..runs)
+        .map(|_| {
+            let t = Instant::now();
+            black_box(run(options));
+            t.elapsed().as_secs_f64() * 1e3
+        })
+        .collect();
+    times.sort_by(f64::total_cmp);
+    (times[0], times[runs / 2], times[runs - 1])
+}
+
+fn main() {
+    let exact = SolverOptions {
+        track_statistics: false,
+        ..SolverOptions::default()
+    };
+    let with_stats = SolverOptions::default();
+    let rk4 = SolverOptions {
+        method: Method::PaperRk4,
+        track_statistics: false,
+        ..SolverOptions::default()
+    };
+    let (ys, events) = run(exact);
+    // Accuracy reference: the same motion advanced in one call per event-free stretch is the
+    // closed form evaluated afresh; compare the grid run with a run on a 0.1 ms grid.
+    let mut fine = Simulator::new(
+        Parameters::default(),
+        Excitation::default(),
+        exact,
+        0.0,
+        0.0,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let mut worst: f64 = 0.0;
+    for (k, y) in ys.iter().enumerate() {
+        for j in 1..=10 {
+            fine.advance_to((k as f64 + j as f64 / 10.0) * DT, &mut |_: &Event| {})
+                .unwrap_or_else(|e| panic!("{e}"));
+        }
+        worst = worst.max((fine.state().bolster_displacement - y).abs());
+    }
+    let (ys_rk4, _) = run(rk4);
+    let rk4_err = ys
+        .iter()
+        .zip(&ys_rk4)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    println!("10 s at 15 mm / 7 Hz, 1 ms output grid ({STEPS} points), {events} events");
+    println!("grid independence: max |Y_b(1 ms grid) - Y_b(0.1 ms grid)| = {worst:.2e} m");
+    for (name, opts, runs) in [
+        ("exact solver", exact, 101),
+        (
+            "exact solver + friction energy and RMS statistics (the FMU's setting)",
+            with_stats,
+            51,
+        ),
+        ("paper's RK4 (0.001 in tau)", rk4, 11),
+    ] {
+        let (min, med, max) = median_ms(runs, opts);
+        println!("{name}: median {med:.3} ms (min {min:.3}, max {max:.3}, {runs} runs)");
+    }
+    println!("paper's RK4 deviation from the exact solution: max {rk4_err:.2e} m");
+}

@@ -1,0 +1,139 @@
+//! The variable table is the single source of truth: the committed modelDescription.xml, the
+//! README's variable list and the parameter defaults must agree with it.
+
+use friction_wedge::fmi2::model_description;
+use friction_wedge::fmi2::variables::{Causality, Kind};
+use friction_wedge::fmu::{INFO, VARIABLES};
+use friction_wedge::model::Parameters;
+
+fn root() -> std::path::PathBuf {
+    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+#[test]
+fn committed_model_description_is_the_generated_one() {
+    let committed = std::fs::read_to_string(root().join("modelDescription/modelDescription.xml"))
+        .unwrap_or_default();
+    let generated = model_description::xml(&INFO);
+    assert!(
+        committed == generated,
+        "modelDescription/modelDescription.xml differs from the Rust variable table in src/fmu.rs: \
+         run `cargo run --release -p fmu-build` and commit the result"
+    );
+}
+
+#[test]
+fn value_references_are_sorted_and_unique_and_names_unique() {
+    for w in VARIABLES.windows(2) {
+        assert!(
+            w[0].value_reference < w[1].value_reference,
+            "{} / {}",
+            w[0].name,
+            w[1].name
+        );
+    }
+    let mut names: Vec<_> = VARIABLES.iter().map(|v| v.name).collect();
+    names.sort_unstable();
+    names.dedup();
+    assert_eq!(names.len(), VARIABLES.len());
+}
+
+#[test]
+fn parameter_start_values_are_the_model_defaults() {
+    let p = Parameters::default();
+    let expected = [
+        ("wedge_mass", p.wedge_mass),
+        ("bolster_mass", p.bolster_mass),
+        ("wedge_spring_stiffness", p.wedge_spring_stiffness),
+        ("bolster_spring_stiffness", p.bolster_spring_stiffness),
+        ("wedge_angle", p.wedge_angle),
+        ("side_frame_angle", p.side_frame_angle),
+        (
+            "friction_coefficient_wedge_side_frame",
+            p.friction_coefficient_wedge_side_frame,
+        ),
+        (
+            "friction_coefficient_wedge_bolster",
+            p.friction_coefficient_wedge_bolster,
+        ),
+        ("wedge_spring_offset", p.wedge_spring_offset),
+        ("bolster_spring_offset", p.bolster_spring_offset),
+        ("gravity", p.gravity),
+    ];
+    for (name, value) in expected {
+        let v = INFO
+            .by_name(name)
+            .unwrap_or_else(|| panic!("{name} missing"));
+        assert_eq!(v.kind, Kind::Real(Some(value)), "{name}");
+        assert_eq!(v.causality, Causality::Parameter, "{name}");
+    }
+    // Table 1 in degrees.
+    assert_eq!(p.wedge_angle, 37.5_f64.to_radians());
+    assert_eq!(p.side_frame_angle, 4.0_f64.to_radians());
+}
+
+#[test]
+fn the_contract_names_of_the_fmu_issue_exist() {
+    for name in [
+        "wedge_mass",
+        "bolster_mass",
+        "wedge_spring_stiffness",
+        "bolster_spring_stiffness",
+        "wedge_angle",
+        "side_frame_angle",
+        "friction_coefficient_wedge_side_frame",
+        "friction_coefficient_wedge_bolster",
+        "wedge_spring_offset",
+        "bolster_spring_offset",
+        "gravity",
+        "initial_bolster_displacement",
+        "initial_bolster_velocity",
+        "excitation_amplitude",
+        "excitation_frequency",
+        "excitation_source",
+        "side_frame_displacement",
+        "side_frame_velocity",
+        "side_frame_acceleration",
+        "bolster_external_force",
+        "bolster_displacement",
+        "bolster_velocity",
+        "bolster_acceleration",
+        "excitation_displacement",
+        "force_on_side_frame",
+        "friction_energy",
+        "sticking",
+        "stick_count",
+        "sliding_direction",
+        "contact_lost",
+    ] {
+        assert!(
+            INFO.by_name(name).is_some(),
+            "contract variable {name} is missing"
+        );
+    }
+}
+
+#[test]
+fn readme_lists_every_variable() {
+    let readme = std::fs::read_to_string(root().join("README.md")).unwrap_or_default();
+    for v in VARIABLES.iter() {
+        assert!(
+            readme.contains(&format!("| `{}` | {} |", v.name, v.value_reference)),
+            "README.md does not list {} (vr {})",
+            v.name,
+            v.value_reference
+        );
+    }
+}
+
+#[test]
+fn guid_changes_with_the_interface() {
+    let g = INFO.guid();
+    assert!(
+        g.starts_with('{') && g.ends_with('}') && g.len() == 38,
+        "{g}"
+    );
+    let mut other = INFO;
+    other.version = "0.0.0-other";
+    assert_ne!(other.guid(), g);
+}

@@ -2,6 +2,8 @@
 //! 1 ms output grid, median over many runs. Run with `scripts/bench` (or
 //! `cargo bench --bench solver`).
 
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
 use std::hint::black_box;
 use std::time::Instant;
 

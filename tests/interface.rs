@@ -1,6 +1,8 @@
 //! The variable table is the single source of truth: the committed modelDescription.xml, the
 //! README's variable list and the parameter defaults must agree with it.
 
+#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
+
 use friction_wedge::fmi2::model_description;
 use friction_wedge::fmi2::variables::{Causality, Kind};
 use friction_wedge::fmu::{INFO, VARIABLES};

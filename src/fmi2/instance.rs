@@ -128,6 +128,10 @@ struct Snapshot {
     model: Vec<u8>,
 }
 
+/// What restoring a blob gives: model, machine state, start and stop time, terminated flag,
+/// last successful time.
+pub type Restored<M> = (M, MachineState, f64, Option<f64>, bool, f64);
+
 /// A saved FMU state handed to the host as an opaque pointer.
 pub struct SavedState {
     /// The serialized snapshot.
@@ -455,6 +459,14 @@ impl<M: SlaveModel> Instance<M> {
                 &format!("currentCommunicationPoint = {tc} is not the current time {t}"),
             );
         }
+        if let Some(stop) = self.stop_time {
+            if tc + h > stop + 1e-9 * stop.abs().max(1.0) {
+                return self.error(
+                    F,
+                    &format!("the step to {} goes past stopTime = {stop}", tc + h),
+                );
+            }
+        }
         // tc may differ from the internal time by rounding: the step ends at tc + h.
         let h_eff = (tc + h) - t;
         match self.model.do_step(h_eff, &self.logger) {
@@ -513,9 +525,7 @@ impl<M: SlaveModel> Instance<M> {
     }
 
     /// Checks a blob and returns what restoring it would give, without touching `self`.
-    pub fn check_blob(
-        blob: &[u8],
-    ) -> Result<(M, MachineState, f64, Option<f64>, bool, f64), String> {
+    pub fn check_blob(blob: &[u8]) -> Result<Restored<M>, String> {
         let snap: Snapshot =
             state_blob::decode(M::info().model_identifier, STATE_FORMAT_VERSION, blob)?;
         if matches!(snap.machine, MachineState::Fatal) {

@@ -125,7 +125,7 @@ impl Logger {
                 self.instance_name.as_ptr(),
                 category.status(),
                 category.name().as_ptr() as *const c_char,
-                b"%s\0".as_ptr() as *const c_char,
+                c"%s".as_ptr(),
                 text.as_ptr(),
             );
         }

@@ -218,6 +218,22 @@ impl ModeCoefficients {
                 ),
             ));
         }
+        let (sa, ca) = p.wedge_angle.sin_cos();
+        let qb = sa + self.pattern.bolster_sliding_sign * p.friction_coefficient_wedge_bolster * ca;
+        if qb <= 0.0 {
+            return Err(ModelError::other(
+                "wedge_angle",
+                format!(
+                    "wedge_angle = {} rad (tan α = {:.6}) with friction_coefficient_wedge_bolster = {}: \
+                     sliding {dir:?}, the friction cone of the wedge–bolster face contains the \
+                     sliding direction, the face self-locks (valid: tan(wedge_angle) > \
+                     friction_coefficient_wedge_bolster)",
+                    p.wedge_angle,
+                    p.wedge_angle.tan(),
+                    p.friction_coefficient_wedge_bolster
+                ),
+            ));
+        }
         if self.normal_denominator <= 0.0 {
             return Err(ModelError::other(
                 "wedge_angle",

@@ -36,7 +36,7 @@ impl HarmonicBalance {
         let delta = lp - lm + hp - hm;
         let forcing = a * (lp + lm) * psi * psi;
         let sin_theta = -4.0 * delta / (std::f64::consts::PI * forcing);
-        if !(sin_theta.abs() < 1.0) {
+        if sin_theta.is_nan() || sin_theta.abs() >= 1.0 {
             return None;
         }
         let cos_theta = (1.0 - sin_theta * sin_theta).sqrt();

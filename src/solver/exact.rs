@@ -147,9 +147,44 @@ impl SlideSegment {
     }
 
     /// [`SlideSegment::motion`], with the sines and cosines advanced by rotation when `s`
-    /// follows the previous evaluation by the same step (recomputed exactly every 32nd
-    /// call, so the rotation error stays below ~1e-14).
+    /// follows the previous evaluation by the same step (recomputed exactly every 128th
+    /// call, so the rotation error stays below ~3e-14).
     pub fn motion_cached(&self, cache: &mut TrigCache, s: f64) -> Motion {
+        let (t1, t2) = self.advance_trig(cache, s);
+        self.motion_trig(s, t1, t2)
+    }
+
+    /// Position and velocity only, as [`SlideSegment::motion_cached`] (the rest of the jet
+    /// can be had later from the cache with [`SlideSegment::motion_from_cache`]).
+    pub fn state_cached(&self, cache: &mut TrigCache, s: f64) -> (f64, f64) {
+        let (t1, t2) = self.advance_trig(cache, s);
+        match self.direct {
+            Some([a1, b1, cc, dd]) => {
+                let ((s1, c1), (s2, c2)) = (t1, t2);
+                let q = self.particular;
+                let y = a1 * c1
+                    + b1 * s1
+                    + cc * c2
+                    + dd * s2
+                    + (q[0] + s * (q[1] + s * (q[2] + s * q[3])));
+                let v = self.omega * (b1 * c1 - a1 * s1)
+                    + self.forcing.omega * (dd * c2 - cc * s2)
+                    + (q[1] + s * (2.0 * q[2] + 3.0 * s * q[3]));
+                (y, v)
+            }
+            None => {
+                let m = self.motion_trig(s, t1, t2);
+                (m.y, m.v)
+            }
+        }
+    }
+
+    /// The full jet at the cache's last point `s`, without trigonometry.
+    pub fn motion_from_cache(&self, cache: &TrigCache, s: f64) -> Option<Motion> {
+        (cache.valid && cache.s == s).then(|| self.motion_trig(s, cache.t1, cache.t2))
+    }
+
+    fn advance_trig(&self, cache: &mut TrigCache, s: f64) -> ((f64, f64), (f64, f64)) {
         let (k1, k2) = self.rates();
         let harmonic = self.forcing.has_harmonic();
         let step = s - cache.s;
@@ -160,7 +195,7 @@ impl SlideSegment {
             && (step - cache.step).abs() <= 1e-9 * cache.step.abs();
         let rot = |(a, b): (f64, f64), (c, d): (f64, f64)| (a * d + b * c, b * d - a * c);
         let small = |e: f64| (e, 1.0 - 0.5 * e * e);
-        let (t1, t2) = if same_step && cache.rotations < 32 {
+        let (t1, t2) = if same_step && cache.rotations < 128 {
             cache.rotations += 1;
             let d = step - cache.step;
             (
@@ -191,7 +226,7 @@ impl SlideSegment {
         cache.t1 = t1;
         cache.t2 = t2;
         cache.valid = true;
-        self.motion_trig(s, t1, t2)
+        (t1, t2)
     }
 
     /// The closed form at `s` from (sin, cos) of θ1 and θ2.

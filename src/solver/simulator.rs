@@ -122,12 +122,12 @@ pub const MAX_EVENTS_PER_ADVANCE: u64 = 1_000_000;
 
 /// Gauss–Legendre 6-point nodes and weights on [-1, 1].
 const GL6: [(f64, f64); 6] = [
-    (-0.932_469_514_203_152_1, 0.171_324_492_379_170_35),
+    (-0.932_469_514_203_152, 0.171_324_492_379_170_35),
     (-0.661_209_386_466_264_5, 0.360_761_573_048_138_6),
-    (-0.238_619_186_083_196_9, 0.467_913_934_572_691_04),
-    (0.238_619_186_083_196_9, 0.467_913_934_572_691_04),
+    (-0.238_619_186_083_196_9, 0.467_913_934_572_691),
+    (0.238_619_186_083_196_9, 0.467_913_934_572_691),
     (0.661_209_386_466_264_5, 0.360_761_573_048_138_6),
-    (0.932_469_514_203_152_1, 0.171_324_492_379_170_35),
+    (0.932_469_514_203_152, 0.171_324_492_379_170_35),
 ];
 
 enum Piece {
@@ -154,8 +154,8 @@ enum Active {
         seg: SlideSegment,
         acc: Signal,
         force: Signal,
-        /// Motion at the local time of the current state.
-        last: (f64, Motion),
+        /// Local time of the current state and, when known, the motion there.
+        last: (f64, Option<Motion>),
         /// What the search has certified ahead.
         horizon: Horizon,
     },
@@ -469,10 +469,10 @@ impl Simulator {
         if *a != anchor || *d != dir || last.0 != s_a || horizon.lookup(s_a, s_b) != Some(None) {
             return false;
         }
-        let mo = seg.motion_cached(&mut self.state.trig, s_b);
-        *last = (s_b, mo);
-        self.state.bolster_displacement = mo.y;
-        self.state.bolster_velocity = mo.v;
+        let (y, v) = seg.state_cached(&mut self.state.trig, s_b);
+        *last = (s_b, None);
+        self.state.bolster_displacement = y;
+        self.state.bolster_velocity = v;
         self.state.fresh_start = false;
         self.state.time = t_end;
         true
@@ -653,8 +653,7 @@ impl Simulator {
                         continue;
                     }
                     // lower bound F_b ≥ -a_i/b_i; pair with every upper bound F_b ≤ -a_j/b_j
-                    for j in 0..4 {
-                        let bj = base[j][1];
+                    for (j, bj) in base.iter().map(|b| b[1]).enumerate() {
                         if bj > 0.0 {
                             let upper = bound(j, -1.0 / bj);
                             let lower = bound(i, -1.0 / bi);
@@ -674,7 +673,7 @@ impl Simulator {
             let m = self.coefficients.mode(dir);
             let (r, acc, force) = self.mode_forcing(dir, anchor.time);
             let seg = SlideSegment::new(m.f, r, anchor.displacement, anchor.velocity);
-            let last = (0.0, seg.initial_motion());
+            let last = (0.0, Some(seg.initial_motion()));
             self.active = Some(Active::Slide {
                 anchor: anchor.time,
                 dir,
@@ -700,10 +699,11 @@ impl Simulator {
             else {
                 return Piece::ToEnd;
             };
-            let m_a = if last.0 == s_a {
-                last.1
-            } else {
-                seg.motion(s_a)
+            let m_a = match last {
+                (s, Some(m)) if *s == s_a => *m,
+                _ => seg
+                    .motion_from_cache(&self.state.trig, s_a)
+                    .unwrap_or_else(|| seg.motion(s_a)),
             };
             match horizon.lookup(s_a, s_a + h) {
                 Some(known) => (known.map(|(z, k)| (z - s_a, k == 1)), m_a, None),
@@ -747,7 +747,7 @@ impl Simulator {
         } else {
             seg.motion_cached(&mut self.state.trig, s_a + end)
         };
-        *last = (s_a + end, mo);
+        *last = (s_a + end, Some(mo));
         self.state.bolster_displacement = mo.y;
         self.state.fresh_start = fresh && end == 0.0;
         match zero {

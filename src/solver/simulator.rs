@@ -203,6 +203,9 @@ pub struct Simulator {
     active: Option<Active>,
     /// Initial bolster displacement and velocity.
     initial: (f64, f64),
+    /// Last forcing signals computed, with their time (inputs and excitation are fixed for a
+    /// given state; cleared whenever the inputs change).
+    signals_memo: std::cell::Cell<Option<(f64, Signal, Signal)>>,
 }
 
 impl Simulator {
@@ -251,6 +254,7 @@ impl Simulator {
             state: SolverState::initial(initial_displacement, initial_velocity),
             active: None,
             initial: (initial_displacement, initial_velocity),
+            signals_memo: std::cell::Cell::new(None),
         };
         sim.decide_initial_mode();
         Ok(sim)
@@ -294,6 +298,7 @@ impl Simulator {
         state.anchor.time = start_time;
         state.inputs = inputs;
         self.state = state;
+        self.signals_memo.set(None);
         self.decide_initial_mode();
         Ok(())
     }
@@ -355,6 +360,7 @@ impl Simulator {
         }
         self.state = state;
         self.active = None;
+        self.signals_memo.set(None);
         Ok(())
     }
 
@@ -365,6 +371,7 @@ impl Simulator {
             self.reanchor();
         }
         self.state.inputs = inputs;
+        self.signals_memo.set(None);
     }
 
     fn reanchor(&mut self) {
@@ -489,8 +496,30 @@ impl Simulator {
         Some(self.state.start_time + (self.state.completed_periods + 1) as f64 / e.frequency)
     }
 
+    /// Base acceleration and external force as signals in local time from `t`, memoized
+    /// for the last `t` (an event asks for them several times at one instant).
+    fn forcing_signals(&self, t: f64) -> (Signal, Signal) {
+        if let Some((tm, acc, force)) = self.signals_memo.get() {
+            if tm == t {
+                return (acc, force);
+            }
+        }
+        let pair = (self.base_acceleration_uncached(t), self.external_force_uncached(t));
+        self.signals_memo.set(Some((t, pair.0, pair.1)));
+        pair
+    }
+
     /// Side-frame acceleration Ÿ_s as a signal in local time from `t`.
     fn base_acceleration(&self, t: f64) -> Signal {
+        self.forcing_signals(t).0
+    }
+
+    /// External bolster force as a signal in local time from `t`.
+    fn external_force(&self, t: f64) -> Signal {
+        self.forcing_signals(t).1
+    }
+
+    fn base_acceleration_uncached(&self, t: f64) -> Signal {
         match self.excitation.source {
             ExcitationSource::InternalHarmonic => {
                 let w = self.excitation.angular_frequency();
@@ -509,8 +538,7 @@ impl Simulator {
         }
     }
 
-    /// External bolster force as a signal in local time from `t`.
-    fn external_force(&self, t: f64) -> Signal {
+    fn external_force_uncached(&self, t: f64) -> Signal {
         let i = &self.state.inputs;
         i.bolster_external_force.shifted(t - i.reference_time)
     }
@@ -518,8 +546,7 @@ impl Simulator {
     /// r(s) of `Ÿ_b + f Y_b = r` in the mode `dir`, with the base acceleration and force signals.
     fn mode_forcing(&self, dir: SlidingDirection, t: f64) -> (Signal, Signal, Signal) {
         let m = self.coefficients.mode(dir);
-        let acc = self.base_acceleration(t);
-        let force = self.external_force(t);
+        let (acc, force) = self.forcing_signals(t);
         let mut r = Signal::combine(-m.l, &acc, m.e, &force);
         r.poly[0] += -m.h - m.l * self.params.gravity;
         (r, acc, force)

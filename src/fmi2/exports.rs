@@ -189,7 +189,15 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
     let _ = catch_unwind(AssertUnwindSafe(|| {
         let removed = LIVE
             .lock()
-            .map(|mut s| s.remove(&(c as usize)))
+            .map(|mut s| {
+                let removed = s.remove(&(c as usize));
+                if s.is_empty() {
+                    // Free the emptied tree's node: the library may be unloaded next, and a
+                    // static is never dropped.
+                    *s = BTreeSet::new();
+                }
+                removed
+            })
             .unwrap_or(false);
         if removed {
             // SAFETY: created by fmi2Instantiate, removed from the live set exactly once.

@@ -1,0 +1,444 @@
+"""Sweep machinery for the paper reproduction: drives the built FrictionWedge FMU through
+fmpy's FMU2Slave (one instance per case), finds the periodic steady state, classifies the
+stick pattern and runs many cases in parallel with a plain-text progress bar.
+
+Only the built FMU (``target/fmu/FrictionWedge.fmu``) is used, never the Rust library.
+
+Steady state (``steady_state``): the FMU is stepped one excitation period per ``doStep``
+(the exact solver locates every event inside a step, so the result does not depend on the
+step) and the state (Y_b, dY_b/dt, mode) at the period boundaries is compared; when two
+consecutive boundary states agree, two more periods are sampled finely
+(``samples`` points each) and accepted when max |Y_b(last) - Y_b(previous)| < ``tol``
+(1e-9 m). Otherwise it goes on, up to ``max_periods``; a case that never passes is
+returned with ``converged = False`` and the measured max |dY_b| of its last two periods.
+"""
+
+from __future__ import annotations
+
+import atexit
+import math
+import multiprocessing as mp
+import os
+import shutil
+import sys
+import tempfile
+import time
+from ctypes import byref
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+FMU_PATH = ROOT / "target" / "fmu" / "FrictionWedge.fmu"
+
+#: Table 1 of Lyu et al. (2021), SI units (the FMU's defaults).
+TABLE1 = {
+    "wedge_mass": 0.17,
+    "bolster_mass": 0.7,
+    "wedge_spring_stiffness": 2550.6,
+    "bolster_spring_stiffness": 5101.2,
+    "wedge_angle": math.radians(37.5),
+    "side_frame_angle": math.radians(4.0),
+    "friction_coefficient_wedge_side_frame": 0.29,
+    "friction_coefficient_wedge_bolster": 0.29,
+    "wedge_spring_offset": -0.00346,
+    "bolster_spring_offset": 0.00304,
+    "gravity": 9.81,
+    "excitation_amplitude": 0.015,
+    "excitation_frequency": 7.0,
+}
+
+#: Recorded in the fine steady-state period and in time series.
+SERIES_VARS = [
+    "bolster_displacement", "bolster_velocity", "excitation_displacement",
+    "normal_force_wedge_side_frame", "normal_force_wedge_bolster", "sticking",
+    "contact_lost", "sliding_direction",
+]
+
+CALCULATED_VARS = [
+    "natural_frequency", "coefficient_f_up", "coefficient_h_up", "coefficient_l_up",
+    "coefficient_f_down", "coefficient_h_down", "coefficient_l_down",
+    "harmonic_balance_amplitude", "harmonic_balance_phase",
+    "harmonic_balance_isolation_rate",
+]
+
+
+def full_parameters(params: dict | None) -> dict:
+    p = dict(TABLE1)
+    p.update(params or {})
+    return p
+
+
+def omega0(params: dict) -> float:
+    p = full_parameters(params)
+    return math.sqrt(p["bolster_spring_stiffness"] / p["bolster_mass"])
+
+
+def nondimensional(params: dict) -> tuple[float, float]:
+    """(a, psi) of the case: a = w0^2 A/g, psi = 2 pi f / w0."""
+    p = full_parameters(params)
+    w0 = omega0(p)
+    return (w0 ** 2 * p["excitation_amplitude"] / p["gravity"],
+            2 * math.pi * p["excitation_frequency"] / w0)
+
+
+# --------------------------------------------------------------------------------------
+# One FMU per process: extracted once, one instance per case
+# --------------------------------------------------------------------------------------
+
+class _Runtime:
+    def __init__(self, fmu_path: Path = FMU_PATH):
+        from fmpy import extract, read_model_description
+        from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
+                               fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
+        from fmpy import calloc, free
+        from fmpy.logging import addLoggerProxy
+
+        if not Path(fmu_path).is_file():
+            raise FileNotFoundError(f"{fmu_path} is missing: run scripts/build-fmu --skip-windows")
+        self.md = read_model_description(str(fmu_path))
+        self.tmp = tempfile.mkdtemp(prefix="fwsweep-")
+        atexit.register(shutil.rmtree, self.tmp, True)
+        self.unzipdir = extract(str(fmu_path), self.tmp)
+        self.vars = {v.name: v for v in self.md.modelVariables}
+        self.messages: list[tuple[int, str]] = []
+
+        def logger(_env, _inst, status, _cat, message):
+            self.messages.append((status, (message or b"").decode(errors="replace")))
+
+        cb = fmi2CallbackFunctions()
+        cb.logger = fmi2CallbackLoggerTYPE(logger)
+        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
+        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
+        addLoggerProxy(byref(cb))
+        self._logger = logger
+        self.callbacks = cb
+        self.count = 0
+
+    def vrs(self, names):
+        return [self.vars[n].valueReference for n in names]
+
+
+_RT: _Runtime | None = None
+
+
+def runtime() -> _Runtime:
+    global _RT
+    if _RT is None:
+        _RT = _Runtime()
+    return _RT
+
+
+class FMUError(RuntimeError):
+    pass
+
+
+class Instance:
+    """An initialized FMU2Slave with the case's parameters (context manager)."""
+
+    def __init__(self, params: dict | None = None, start_time: float = 0.0):
+        from fmpy.fmi2 import FMU2Slave
+
+        rt = runtime()
+        self.rt = rt
+        rt.count += 1
+        rt.messages.clear()
+        self.fmu = FMU2Slave(guid=rt.md.guid, unzipDirectory=rt.unzipdir,
+                             modelIdentifier=rt.md.coSimulation.modelIdentifier,
+                             instanceName=f"sweep{os.getpid()}_{rt.count}")
+        self.fmu.instantiate(callbacks=rt.callbacks)
+        self.t = start_time
+        try:
+            self.fmu.setupExperiment(startTime=start_time)
+            self.fmu.enterInitializationMode()
+            for name, value in (params or {}).items():
+                v = rt.vars[name]
+                if v.type == "Real":
+                    self.fmu.setReal([v.valueReference], [float(value)])
+                else:
+                    self.fmu.setInteger([v.valueReference], [int(value)])
+            self.fmu.exitInitializationMode()
+        except Exception as exc:
+            msg = "; ".join(m for s, m in rt.messages if s >= 3) or str(exc)
+            self.close()
+            raise FMUError(msg) from None
+        self._real = [n for n in SERIES_VARS if rt.vars[n].type == "Real"]
+        self._int = [n for n in SERIES_VARS if rt.vars[n].type == "Integer"]
+        self._bool = [n for n in SERIES_VARS if rt.vars[n].type == "Boolean"]
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def close(self):
+        if self.fmu is not None:
+            try:
+                self.fmu.terminate()
+            except Exception:
+                pass
+            self.fmu.freeInstance()
+            self.fmu = None
+
+    def get(self, names):
+        rt = self.rt
+        out = {}
+        for n in names:
+            v = rt.vars[n]
+            if v.type == "Real":
+                out[n] = self.fmu.getReal([v.valueReference])[0]
+            elif v.type == "Integer":
+                out[n] = self.fmu.getInteger([v.valueReference])[0]
+            else:
+                out[n] = bool(self.fmu.getBoolean([v.valueReference])[0])
+        return out
+
+    def step(self, h: float, t_next: float | None = None):
+        self.fmu.doStep(self.t, h)
+        self.t = self.t + h if t_next is None else t_next
+
+    def sample(self, t_end: float, n: int, names=SERIES_VARS) -> dict:
+        """n equal steps from the current time to t_end; returns the samples after each
+        step (not the starting point) plus ``time``."""
+        rt = self.rt
+        real, ints, bools = ([x for x in names if rt.vars[x].type == ty]
+                             for ty in ("Real", "Integer", "Boolean"))
+        vr_r, vr_i, vr_b = rt.vrs(real), rt.vrs(ints), rt.vrs(bools)
+        t0 = self.t
+        h = (t_end - t0) / n
+        R = np.empty((n, len(real)))
+        I = np.empty((n, len(ints)), dtype=np.int64)
+        B = np.empty((n, len(bools)), dtype=bool)
+        times = t0 + h * np.arange(1, n + 1)
+        times[-1] = t_end
+        fmu = self.fmu
+        t = t0
+        for k in range(n):
+            tn = times[k]
+            fmu.doStep(t, tn - t)
+            t = tn
+            if vr_r:
+                R[k] = fmu.getReal(vr_r)
+            if vr_i:
+                I[k] = fmu.getInteger(vr_i)
+            if vr_b:
+                B[k] = fmu.getBoolean(vr_b)
+        self.t = t_end
+        out = {"time": times}
+        out.update({x: R[:, j] for j, x in enumerate(real)})
+        out.update({x: I[:, j] for j, x in enumerate(ints)})
+        out.update({x: B[:, j] for j, x in enumerate(bools)})
+        return out
+
+
+def warnings_seen() -> list[str]:
+    return [m for s, m in runtime().messages if s == 1]
+
+
+# --------------------------------------------------------------------------------------
+# Cases
+# --------------------------------------------------------------------------------------
+
+def calculated(params: dict | None = None) -> dict:
+    """The FMU's calculated parameters (coefficients, harmonic balance) for a case."""
+    with Instance(params) as inst:
+        return inst.get(CALCULATED_VARS)
+
+
+def simulate(params: dict | None = None, t_end: float = 2.0, dt: float = 1e-4,
+             names=SERIES_VARS) -> dict:
+    """Time series from rest (t = 0 included, outputs at the initial state)."""
+    with Instance(params) as inst:
+        first = inst.get(names)
+        out = inst.sample(t_end, int(round(t_end / dt)), names)
+        n_warn = len(warnings_seen())
+    res = {"time": np.concatenate([[0.0], out["time"]])}
+    for x in names:
+        res[x] = np.concatenate([[first[x]], out[x]])
+    res["warnings"] = n_warn
+    return res
+
+
+def stick_intervals(t, flag) -> list[tuple[float, float]]:
+    """[start, end) intervals of the samples where ``flag`` is true."""
+    flag = np.asarray(flag, dtype=bool)
+    t = np.asarray(t)
+    if not flag.any():
+        return []
+    d = np.diff(np.concatenate([[0], flag.astype(np.int8), [0]]))
+    starts, ends = np.flatnonzero(d == 1), np.flatnonzero(d == -1) - 1
+    dt = t[1] - t[0] if len(t) > 1 else 0.0
+    return [(t[a], t[b] + dt) for a, b in zip(starts, ends)]
+
+
+def classify(y, sticking) -> str:
+    """Stick pattern of one steady-state period sampled uniformly: 'none', 'peak',
+    'trough', 'both' or 'permanent'. A stick interval (Y_b frozen at a turning point) is
+    at the peak if its Y_b lies above the mid-range of the period, else at the trough.
+    The period is treated as cyclic (an interval may wrap around its ends)."""
+    y = np.asarray(y)
+    s = np.asarray(sticking, dtype=bool)
+    if s.all():
+        return "permanent"
+    if not s.any():
+        return "none"
+    mid = 0.5 * (y.max() + y.min())
+    at_peak = bool((y[s] > mid).any())
+    at_trough = bool((y[s] <= mid).any())
+    if at_peak and at_trough:
+        return "both"
+    return "peak" if at_peak else "trough"
+
+
+def _n_intervals_cyclic(s) -> int:
+    s = np.asarray(s, dtype=bool)
+    if s.all():
+        return 1
+    return int(np.count_nonzero(s & ~np.roll(s, 1)))
+
+
+def steady_state(params: dict | None = None, samples: int = 1000, max_periods: int = 3000,
+                 tol: float = 1e-9) -> dict:
+    """Periodic steady state from rest; see the module docstring. Returns a flat dict of
+    scalars plus ``period`` (the last sampled period as arrays, time from its start)."""
+    p = full_parameters(params)
+    f = p["excitation_frequency"]
+    A = p["excitation_amplitude"]
+    T = 1.0 / f
+    res = {"frequency": f, "amplitude": A}
+    res["a"], res["psi"] = nondimensional(p)
+    try:
+        inst = Instance(params)
+    except FMUError as exc:
+        res.update(error=str(exc), converged=False)
+        return res
+    bnames = ["bolster_displacement", "bolster_velocity", "sliding_direction"]
+    with inst:
+        res.update(inst.get(CALCULATED_VARS))
+        k = 0
+        prev = inst.get(bnames)
+        prev_period = None
+        converged = False
+        max_dy = math.inf
+        last = None
+        while k < max_periods:
+            inst.step(T, (k + 1) * T)
+            k += 1
+            cur = inst.get(bnames)
+            same = (abs(cur["bolster_displacement"] - prev["bolster_displacement"]) < 0.1 * tol
+                    and abs(cur["bolster_velocity"] - prev["bolster_velocity"]) < 1e-7
+                    and cur["sliding_direction"] == prev["sliding_direction"])
+            prev = cur
+            if same or k >= max_periods - 2:
+                a = inst.sample((k + 1) * T, samples)
+                b = inst.sample((k + 2) * T, samples)
+                k += 2
+                max_dy = float(np.max(np.abs(b["bolster_displacement"] - a["bolster_displacement"])))
+                last = b
+                if max_dy < tol:
+                    converged = True
+                    break
+                prev = inst.get(bnames)
+        n_warn = len(warnings_seen())
+        isolation_fmu = inst.get(["isolation_rate", "isolation_rate_with_offset"])
+    per = {x: last[x] for x in SERIES_VARS}
+    per["time"] = last["time"] - (k - 1) * T  # from the start of the period
+    y = per["bolster_displacement"]
+    s = per["sticking"]
+    mean = float(np.mean(y))
+    rms = float(np.std(y))
+    rms_off = float(np.sqrt(np.mean(y ** 2)))
+    den = A * (2 * math.pi * f / omega0(p)) ** 2 / math.sqrt(2)
+    res.update(
+        converged=converged,
+        periods=k,
+        t_end=k * T,
+        max_dy=max_dy,
+        stick_fraction=float(np.mean(s)),
+        stick_intervals_per_period=_n_intervals_cyclic(s),
+        pattern=classify(y, s),
+        contact_lost=bool(per["contact_lost"].any()
+                          or min(per["normal_force_wedge_side_frame"].min(),
+                                 per["normal_force_wedge_bolster"].min()) < 0),
+        min_normal_force_side_frame=float(per["normal_force_wedge_side_frame"].min()),
+        min_normal_force_bolster=float(per["normal_force_wedge_bolster"].min()),
+        mean=mean,
+        rms=rms,
+        rms_with_offset=rms_off,
+        y_max=float(y.max()),
+        y_min=float(y.min()),
+        peak_to_peak=float(y.max() - y.min()),
+        isolation_rate=20 * math.log10(rms / den) if rms > 0 else -math.inf,
+        isolation_rate_with_offset=20 * math.log10(rms_off / den) if rms_off > 0 else -math.inf,
+        fmu_isolation_rate_all_periods=isolation_fmu["isolation_rate"],
+        fmu_isolation_rate_with_offset_all_periods=isolation_fmu["isolation_rate_with_offset"],
+        warnings=n_warn,
+        period=per,
+    )
+    return res
+
+
+# --------------------------------------------------------------------------------------
+# Parallel execution with a progress bar
+# --------------------------------------------------------------------------------------
+
+def _call(task):
+    key, fn, kwargs = task
+    t0 = time.perf_counter()
+    try:
+        out = globals()[fn](**kwargs)
+    except FMUError as exc:
+        out = {"error": str(exc)}
+    return key, out, time.perf_counter() - t0
+
+
+class Progress:
+    def __init__(self, total: int, label: str = "cases", stream=sys.stderr, width: int = 40):
+        self.total, self.label, self.stream, self.width = total, label, stream, width
+        self.done = 0
+        self.t0 = time.perf_counter()
+        self._last = -1.0
+        self.draw()
+
+    def draw(self, force=False):
+        now = time.perf_counter()
+        if not force and now - self._last < 0.2 and self.done < self.total:
+            return
+        self._last = now
+        frac = self.done / self.total if self.total else 1.0
+        bar = "#" * int(frac * self.width)
+        el = now - self.t0
+        eta = el / frac - el if frac > 0 else float("nan")
+        tty = self.stream.isatty()
+        end = "\r" if tty and self.done < self.total else "\n"
+        if not tty and self.done < self.total and self.done % max(1, self.total // 10):
+            return
+        self.stream.write(f"[{bar:<{self.width}}] {self.done:4d}/{self.total} {self.label}"
+                          f"  {el:6.1f} s elapsed, eta {eta:5.1f} s{end}")
+        self.stream.flush()
+
+    def update(self, n=1):
+        self.done += n
+        self.draw(force=self.done == self.total)
+
+
+def run_tasks(tasks, processes: int | None = None, label: str = "cases") -> dict:
+    """tasks: list of (key, function name in this module, kwargs). Returns {key: result}.
+    Cases run in a pool of ``processes`` workers (default: the CPU count), one FMU
+    instance per case; the longest cases should come first for balance."""
+    processes = processes or os.cpu_count() or 1
+    results, timings = {}, {}
+    bar = Progress(len(tasks), label)
+    if processes == 1:
+        for task in tasks:
+            key, out, dt = _call(task)
+            results[key], timings[key] = out, dt
+            bar.update()
+        return results
+    ctx = mp.get_context("fork") if sys.platform.startswith("linux") else mp.get_context()
+    with ctx.Pool(processes) as pool:
+        for key, out, dt in pool.imap_unordered(_call, tasks, chunksize=1):
+            results[key], timings[key] = out, dt
+            bar.update()
+    return results

@@ -1,5 +1,5 @@
 //! Hides every dynamic symbol of the cdylib but the FMI 2.0 API (fmi-sys exports a stray
-//! `callback_log`).
+//! `callback_log`): a version script on Linux, --exclude-symbols with MinGW.
 
 fn main() {
     let out = std::path::PathBuf::from(std::env::var("OUT_DIR").unwrap_or_default());
@@ -54,6 +54,10 @@ fn main() {
                 "cargo:rustc-cdylib-link-arg=-Wl,--version-script={}",
                 script.display()
             );
+        }
+        let target_env = std::env::var("CARGO_CFG_TARGET_ENV").unwrap_or_default();
+        if target_os == "windows" && target_env == "gnu" {
+            println!("cargo:rustc-cdylib-link-arg=-Wl,--exclude-symbols,callback_log");
         }
     }
     println!("cargo:rerun-if-changed=build.rs");

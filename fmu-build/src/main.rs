@@ -31,6 +31,15 @@ fn cargo_build(target: Option<&str>) -> Result<PathBuf, String> {
         .args(["build", "--release", "--lib", "-p", "friction_wedge"]);
     if let Some(t) = target {
         cmd.args(["--target", t]);
+        if t == "x86_64-pc-windows-gnu" {
+            // bindgen (fmi-sys) needs the MinGW compiler's own headers (mm_malloc.h).
+            if let Some(dir) = mingw_include_dir() {
+                cmd.env(
+                    "BINDGEN_EXTRA_CLANG_ARGS_x86_64_pc_windows_gnu",
+                    format!("-I{}", dir.display()),
+                );
+            }
+        }
     }
     let status = cmd.status().map_err(|e| format!("cannot run cargo: {e}"))?;
     if !status.success() {
@@ -47,6 +56,17 @@ fn cargo_build(target: Option<&str>) -> Result<PathBuf, String> {
         Some(t) if t.contains("windows") => dir.join("friction_wedge.dll"),
         _ => dir.join("libfriction_wedge.so"),
     })
+}
+
+/// The MinGW GCC include directory holding mm_malloc.h (win32 threading flavour first).
+fn mingw_include_dir() -> Option<PathBuf> {
+    let mut dirs: Vec<PathBuf> = fs::read_dir("/usr/lib/gcc/x86_64-w64-mingw32")
+        .ok()?
+        .filter_map(|e| e.ok().map(|e| e.path().join("include")))
+        .filter(|p| p.join("mm_malloc.h").exists())
+        .collect();
+    dirs.sort_by_key(|p| !p.to_string_lossy().contains("win32"));
+    dirs.into_iter().next()
 }
 
 fn windows_target_installed() -> bool {

@@ -504,7 +504,10 @@ impl Simulator {
                 return (acc, force);
             }
         }
-        let pair = (self.base_acceleration_uncached(t), self.external_force_uncached(t));
+        let pair = (
+            self.base_acceleration_uncached(t),
+            self.external_force_uncached(t),
+        );
         self.signals_memo.set(Some((t, pair.0, pair.1)));
         pair
     }

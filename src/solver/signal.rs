@@ -84,7 +84,11 @@ impl Signal {
         ];
         if self.has_harmonic() {
             let w = self.omega;
-            let (sn, cs) = (w * s).sin_cos();
+            let (sn, cs) = if s == 0.0 {
+                (0.0, 1.0)
+            } else {
+                (w * s).sin_cos()
+            };
             let hc = self.cos_amplitude * cs + self.sin_amplitude * sn;
             let hs = -self.cos_amplitude * sn + self.sin_amplitude * cs;
             j[0] += hc;
@@ -130,6 +134,36 @@ impl Signal {
             ..*self
         };
         shifted.bounds(h, without_constant)
+    }
+
+    /// First zero in `[s0, s0 + window]`, relative to s0, of a signal that is a harmonic plus
+    /// a constant and non-negative just after s0, in closed form: `k + R cos(ω s - φ)` falls
+    /// through zero at `ω s = φ + acos(-k/R) (mod 2π)`. `None` when the closed form does not
+    /// apply or is ill-conditioned (a near-tangency, |k/R| > 0.999): search numerically then.
+    pub fn harmonic_first_zero(&self, s0: f64, window: f64) -> Option<Option<f64>> {
+        if self.poly[1..] != [0.0; 3] || !self.has_harmonic() || self.omega <= 0.0 {
+            return None;
+        }
+        let k = self.poly[0];
+        let (c, d) = (self.cos_amplitude, self.sin_amplitude);
+        let r = c.hypot(d);
+        if k > r {
+            return Some(None);
+        }
+        let rho = -k / r;
+        if !(rho.abs() <= 0.999) {
+            return None;
+        }
+        let w = self.omega;
+        let phi = d.atan2(c);
+        let theta = rho.acos();
+        // Smallest s ≥ s0 with ω s = φ + θ + 2π n.
+        let tau = std::f64::consts::TAU;
+        let target = phi + theta;
+        let n = ((w * s0 - target) / tau).ceil();
+        let s = (target + n * tau) / w;
+        let rel = (s - s0).max(0.0);
+        Some((rel <= window).then_some(rel))
     }
 
     /// Value at `s`.

@@ -973,7 +973,13 @@ impl Simulator {
                         [j[0], j[1], j[2]]
                     };
                     let limit = first.map_or(window, |(z, _)| z);
-                    if let Some(s) = first_zero(jet, limit, b[2], b[3]) {
+                    let closed = if sign_after([j0[0], j0[1], j0[2]]) < 0.0 {
+                        Some(Some(0.0))
+                    } else {
+                        sig.harmonic_first_zero(s_a, limit)
+                    };
+                    let zero = closed.unwrap_or_else(|| first_zero(jet, limit, b[2], b[3]));
+                    if let Some(s) = zero {
                         if first.is_none_or(|(z, _)| s < z) {
                             first = Some((s, k));
                         }

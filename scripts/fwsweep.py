@@ -106,14 +106,26 @@ class _Runtime:
         def logger(_env, _inst, status, _cat, message):
             self.messages.append((status, (message or b"").decode(errors="replace")))
 
-        cb = fmi2CallbackFunctions()
-        cb.logger = fmi2CallbackLoggerTYPE(logger)
-        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        addLoggerProxy(byref(cb))
-        self._logger = logger
-        self.callbacks = cb
+        self._types = (fmi2CallbackFunctions, fmi2CallbackAllocateMemoryTYPE,
+                       fmi2CallbackFreeMemoryTYPE, calloc, free, addLoggerProxy)
+        self._logger = fmi2CallbackLoggerTYPE(logger)
+        self._keep_alive = []
         self.count = 0
+
+    def callbacks(self):
+        """Fresh callback functions for a new instance. fmpy's native logger proxy (it
+        formats the FMU's printf-style messages) has ONE process-wide Python target, the
+        last one registered: registering per instance makes sure this module's logger gets
+        the messages even if other code (e.g. the test suite's helpers) registered its
+        own in between."""
+        cbf, alloc_t, free_t, calloc, free, add_proxy = self._types
+        cb = cbf()
+        cb.logger = self._logger
+        cb.allocateMemory = alloc_t(calloc)
+        cb.freeMemory = free_t(free)
+        add_proxy(byref(cb))
+        self._keep_alive.append(cb)
+        return cb
 
     def vrs(self, names):
         return [self.vars[n].valueReference for n in names]
@@ -146,7 +158,7 @@ class Instance:
         self.fmu = FMU2Slave(guid=rt.md.guid, unzipDirectory=rt.unzipdir,
                              modelIdentifier=rt.md.coSimulation.modelIdentifier,
                              instanceName=f"sweep{os.getpid()}_{rt.count}")
-        self.fmu.instantiate(callbacks=rt.callbacks)
+        self.fmu.instantiate(callbacks=rt.callbacks())
         self.t = start_time
         try:
             self.fmu.setupExperiment(startTime=start_time)
@@ -412,8 +424,11 @@ class Progress:
         eta = el / frac - el if frac > 0 else float("nan")
         tty = self.stream.isatty()
         end = "\r" if tty and self.done < self.total else "\n"
-        if not tty and self.done < self.total and self.done % max(1, self.total // 10):
-            return
+        if not tty and self.done < self.total:  # a log file: one line per 10 %
+            decile = int(10 * frac)
+            if decile == getattr(self, "_decile", -1):
+                return
+            self._decile = decile
         self.stream.write(f"[{bar:<{self.width}}] {self.done:4d}/{self.total} {self.label}"
                           f"  {el:6.1f} s elapsed, eta {eta:5.1f} s{end}")
         self.stream.flush()

@@ -44,6 +44,7 @@ EQ23 = {"c_l2": 1.0497, "c_delta2": 0.6384, "c_f": 1.2827, "c_theta": 0.7799}
 # Case definitions
 # --------------------------------------------------------------------------------------
 
+RK4_FREQUENCIES = (5.0, 7.0)  # 5 Hz as asked; 7 Hz where the difference is visible
 PSI_FIG9 = np.round(np.linspace(0.2, 1.6, 21), 4)
 
 SWEEPS = {
@@ -53,16 +54,16 @@ SWEEPS = {
     "fig13": ("excitation_frequency", [2, 3, 4, 5, 6, 7, 8, 9, 10], float,
               "f = {:g} Hz", "Frequency sweep at A = 15 mm (paper Fig 13)"),
     "fig14": ("bolster_spring_stiffness", [2500, 3500, 4500, 5101.2, 5500, 6500], float,
-              "K_b = {:g} N/m", "Bolster stiffness at 15 mm / 7 Hz (paper Fig 14)"),
+              "$K_b$ = {:g} N/m", "Bolster stiffness at 15 mm / 7 Hz (paper Fig 14)"),
     "fig15": ("bolster_mass", [0.1, 0.3, 0.5, 0.7, 0.9, 1.1, 1.3], float,
-              "M_b = {:g} kg", "Bolster mass at 15 mm / 7 Hz (paper Fig 15)"),
+              "$M_b$ = {:g} kg", "Bolster mass at 15 mm / 7 Hz (paper Fig 15)"),
     "fig16": ("friction_coefficient", [0.12, 0.20, 0.29, 0.36, 0.44], float,
-              "mu = {:g}", "Friction coefficient (both faces) at 15 mm / 7 Hz (paper Fig 16)"),
+              "μ = {:g}", "Friction coefficient (both faces) at 15 mm / 7 Hz (paper Fig 16)"),
     "fig17": ("side_frame_angle", ["-4", "-2", "0-", "0+", "2", "4", "6"], None,
-              "gamma = {}°", "Side-frame angle at 15 mm / 7 Hz (paper Fig 17); "
+              "γ = {}°", "Side-frame angle at 15 mm / 7 Hz (paper Fig 17); "
               "0± = ±1e-6 rad"),
     "fig18": ("wedge_angle", [20, 30, 37.5, 45, 55, 70], lambda v: v * DEG,
-              "alpha = {:g}°", "Wedge angle at 15 mm / 7 Hz (paper Fig 18)"),
+              "α = {:g}°", "Wedge angle at 15 mm / 7 Hz (paper Fig 18)"),
 }
 
 MAP_AF = {"amplitude_mm": np.round(np.linspace(2, 40, 12), 3),
@@ -113,11 +114,12 @@ def build_tasks():
         for v in vals:
             add((name, v), sweep_params(name, v))
     # RK4 against the exact method: 5 Hz, 15 mm, 1 s
-    for method in (0, 1):
-        series.append((("series", "rk4", method), "simulate",
-                       {"params": {"excitation_frequency": 5.0, "excitation_amplitude": 0.015,
-                                   "solver_method": method},
-                        "t_end": 1.0, "dt": 2e-4}))
+    for f in RK4_FREQUENCIES:
+        for method in (0, 1):
+            series.append((("series", "rk4", f, method), "simulate",
+                           {"params": {"excitation_frequency": f, "excitation_amplitude": 0.015,
+                                       "solver_method": method},
+                            "t_end": 1.0, "dt": 2e-4}))
     for psi in PSI_FIG9:
         add(("fig09", float(psi)), {"excitation_amplitude": 0.015,
                                     "excitation_frequency": float(psi) * F0},
@@ -197,7 +199,7 @@ def steady_note(r: dict) -> str:
 
 def series_figure(out: Path, name: str, title: str, labels, series, steady):
     n = len(labels)
-    fig, axes = plt.subplots(n, 1, figsize=(11, 1.45 * n + 1.0), sharex=True)
+    fig, axes = plt.subplots(n, 1, figsize=(11, 1.6 * n + 1.0), sharex=True)
     axes = np.atleast_1d(axes)
     cols, header = None, ["time_s"]
     for ax, lab, s, r in zip(axes, labels, series, steady):
@@ -210,15 +212,12 @@ def series_figure(out: Path, name: str, title: str, labels, series, steady):
         ax.plot(t, 1e3 * s["bolster_displacement"], color="k", lw=1.0)
         shade(ax, t, s["sticking"], s["contact_lost"])
         ax.set_ylabel("$Y_b$ [mm]")
-        ax.text(0.005, 0.96, lab, transform=ax.transAxes, va="top", ha="left",
-                fontsize=9, fontweight="bold",
-                bbox=dict(fc="white", ec="none", alpha=0.8, pad=1))
-        ax.text(0.995, 0.96, steady_note(r), transform=ax.transAxes, va="top", ha="right",
-                fontsize=8, bbox=dict(fc="white", ec="none", alpha=0.8, pad=1))
+        ax.set_title(lab, loc="left", fontsize=9, fontweight="bold", pad=2)
+        ax.set_title(steady_note(r), loc="right", fontsize=8, pad=2)
         ax.grid(alpha=0.3)
         if cols is None:
             cols = [t]
-        tag = lab.replace(" ", "")
+        tag = lab.replace(" ", "").replace("$", "")
         header += [f"Yb_mm[{tag}]", f"sticking[{tag}]", f"contact_lost[{tag}]"]
         cols += [1e3 * s["bolster_displacement"], s["sticking"].astype(int),
                  s["contact_lost"].astype(int)]
@@ -299,7 +298,7 @@ def fig09(out, results, calc):
             ls=":", label="eq 23 with the printed constants")
     ax.plot(psi, hb, "s", mfc="none", color="tab:orange", ms=7,
             label="FMU harmonic_balance_isolation_rate")
-    num_plot = np.where(np.isfinite(num), num, np.nan)
+    num_plot = np.where(perm, np.nan, num)
     ax.plot(psi, num_plot, "o-", color="tab:blue", ms=5, lw=1,
             label="numerical (exact solver), RMS about the mean")
     ax.plot(psi, numoff, "^--", color="tab:green", ms=5, lw=1,
@@ -314,7 +313,8 @@ def fig09(out, results, calc):
         ax.plot(psi[~conv], num[~conv], "D", mfc="none", color="k", ms=10,
                 label="not converged to a period-1 steady state")
     ax.axvline(math.sqrt(0.5 * (calc["coefficient_f_up"] + calc["coefficient_f_down"])),
-               color="grey", lw=0.8, ls="--")
+               color="grey", lw=0.8, ls="--",
+               label="HB resonance $\\psi^2 = (f^+ + f^-)/2$")
     ax.set_ylim(ylo, 32)
     ax.set_xlim(0.18, 1.62)
     ax.set_xlabel("$\\psi = \\omega/\\omega_0$")
@@ -397,7 +397,9 @@ def fig11(out, results):
 
 def sweep_figures(out, results):
     for name, (_par, vals, _tr, lab, cap) in SWEEPS.items():
-        series_figure(out, name, cap, [lab.format(v) for v in vals],
+        shown = [lab.format({"0-": "0⁻", "0+": "0⁺"}.get(v, v)) if isinstance(v, str)
+                 else lab.format(v) for v in vals]
+        series_figure(out, name, cap, shown,
                       [results.get(("series", name, v)) for v in vals],
                       [results[("steady", name, v)] for v in vals])
         rows = []
@@ -408,33 +410,45 @@ def sweep_figures(out, results):
 
 
 def fig_rk4(out, results):
-    ex, rk = results[("series", "rk4", 0)], results[("series", "rk4", 1)]
-    t = ex["time"]
-    d = rk["bolster_displacement"] - ex["bolster_displacement"]
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(10, 6.5), sharex=True)
-    ax1.plot(t, 1e3 * ex["bolster_displacement"], "k", lw=1.4, label="exact (solver_method = 0)")
-    ax1.plot(t, 1e3 * rk["bolster_displacement"], color="tab:orange", lw=1, ls="--",
-             label="paper's RK4, Δτ = 0.001 (solver_method = 1)")
-    shade(ax1, t, ex["sticking"])
-    ax1.set_ylabel("$Y_b$ [mm]")
-    ax1.legend(fontsize=8, loc="lower right")
-    ax1.grid(alpha=0.3)
-    ax1.set_title("RK4 vs exact: A = 15 mm, 5 Hz, 1 s from rest (stick intervals of the exact "
-                  "run shaded)", fontsize=10)
-    ax2.plot(t, 1e6 * d, color="tab:red", lw=1)
-    ax2.set_ylabel("RK4 − exact [µm]")
-    ax2.set_xlabel("t [s]")
-    ax2.grid(alpha=0.3)
+    fig, axes = plt.subplots(2 * len(RK4_FREQUENCIES), 1, figsize=(10, 10), sharex=True)
+    stats, cols, header = {}, None, ["t_s"]
+    for i, f in enumerate(RK4_FREQUENCIES):
+        ex, rk = results[("series", "rk4", f, 0)], results[("series", "rk4", f, 1)]
+        t = ex["time"]
+        d = rk["bolster_displacement"] - ex["bolster_displacement"]
+        ax1, ax2 = axes[2 * i], axes[2 * i + 1]
+        ax1.plot(t, 1e3 * ex["bolster_displacement"], "k", lw=1.4,
+                 label="exact (solver_method = 0)")
+        ax1.plot(t, 1e3 * rk["bolster_displacement"], color="tab:orange", lw=1, ls="--",
+                 label="paper's RK4, Δτ = 0.001 (solver_method = 1)")
+        shade(ax1, t, ex["sticking"])
+        ax1.set_ylabel("$Y_b$ [mm]")
+        ax1.legend(fontsize=8, loc="lower right")
+        ax1.grid(alpha=0.3)
+        ax1.set_title(f"A = 15 mm, {f:g} Hz, 1 s from rest (stick intervals of the exact run "
+                      "shaded)", fontsize=9, loc="left")
+        ax2.plot(t, 1e9 * d, color="tab:red", lw=1)
+        ax2.set_ylabel("RK4 − exact [nm]")
+        ax2.grid(alpha=0.3)
+        mism = float(np.mean(ex["sticking"] != rk["sticking"]))
+        stats[f] = {"max_abs_diff_nm": float(1e9 * np.max(np.abs(d))),
+                    "final_diff_nm": float(1e9 * d[-1]), "stick_flag_mismatch": mism}
+        ax2.set_title(f"{f:g} Hz: max |RK4 − exact| = {stats[f]['max_abs_diff_nm']:.3g} nm; "
+                      f"stick flag differs at {100 * mism:.2f} % of the samples",
+                      fontsize=9, loc="left")
+        if cols is None:
+            cols = [t]
+        header += [f"Yb_exact_mm[{f:g}Hz]", f"Yb_rk4_mm[{f:g}Hz]", f"diff_nm[{f:g}Hz]",
+                   f"sticking_exact[{f:g}Hz]", f"sticking_rk4[{f:g}Hz]"]
+        cols += [1e3 * ex["bolster_displacement"], 1e3 * rk["bolster_displacement"], 1e9 * d,
+                 ex["sticking"].astype(int), rk["sticking"].astype(int)]
+    axes[-1].set_xlabel("t [s]")
+    fig.suptitle("The paper's RK4 (solver_method = 1) against the exact solver", fontsize=11)
     fig.tight_layout()
     fig.savefig(out / "rk4.png", dpi=110)
     plt.close(fig)
-    write_csv(out / "rk4.csv", ["t_s", "Yb_exact_mm", "Yb_rk4_mm", "diff_um", "sticking_exact",
-                                "sticking_rk4"],
-              zip(t, 1e3 * ex["bolster_displacement"], 1e3 * rk["bolster_displacement"],
-                  1e6 * d, ex["sticking"].astype(int), rk["sticking"].astype(int)))
-    stick_mismatch = float(np.mean(ex["sticking"] != rk["sticking"]))
-    return {"max_abs_diff_um": float(1e6 * np.max(np.abs(d))),
-            "final_diff_um": float(1e6 * d[-1]), "stick_flag_mismatch": stick_mismatch}
+    write_csv(out / "rk4.csv", header, zip(*cols))
+    return stats
 
 
 MARKERS = {"peak": ("^", "peak"), "trough": ("v", "trough"), "both": ("D", "peak and trough"),
@@ -549,8 +563,9 @@ def main(argv=None):
     wall = time.perf_counter() - t0
     print(f"simulation {t_sim:.1f} s, total {wall:.1f} s; {len(steady)} steady states "
           f"({n_nc} not converged); fig10 harmonics [mm] "
-          f"{np.array2string(h10['harmonics_mm'], precision=4)}; RK4 max |diff| "
-          f"{rk['max_abs_diff_um']:.2f} um; figures in {args.out}")
+          f"{np.array2string(h10['harmonics_mm'], precision=4)}; RK4 max |diff| [nm] "
+          f"{ {f: round(v['max_abs_diff_nm'], 3) for f, v in rk.items()} }; "
+          f"figures in {args.out}")
 
 
 if __name__ == "__main__":

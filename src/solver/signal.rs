@@ -151,7 +151,7 @@ impl Signal {
             return Some(None);
         }
         let rho = -k / r;
-        if !(rho.abs() <= 0.999) {
+        if rho.is_nan() || rho.abs() > 0.999 {
             return None;
         }
         let w = self.omega;

@@ -1251,7 +1251,7 @@ const GL4: [(f64, f64); 4] = [
 ];
 
 /// Friction energy, ∫Y_b and ∫Y_b² over the local times [s0, s0 + len] of a slide, by
-/// Gauss–Legendre quadrature: 4 points when the piece spans ≤ 0.5 rad of the fastest
+/// Gauss–Legendre quadrature: 4 points when the piece spans ≤ 0.1 rad of the fastest
 /// frequency in the integrand (Ω + ν), else 6 points per sub-interval of ≤ 1 rad (relative
 /// quadrature error below 1e-14 either way).
 fn slide_integrals(
@@ -1268,7 +1268,7 @@ fn slide_integrals(
     }
     let fastest = seg.omega2.sqrt() + acc.omega.abs();
     let span = len * fastest;
-    let (nodes, subs): (&[(f64, f64)], usize) = if span <= 0.5 {
+    let (nodes, subs): (&[(f64, f64)], usize) = if span <= 0.1 {
         (&GL4, 1)
     } else {
         (&GL6, (span.ceil() as usize).clamp(1, 1 << 20))

@@ -75,28 +75,12 @@ impl Signal {
 
     /// Value and derivatives 1..3 at `s`.
     pub fn jet(&self, s: f64) -> Jet {
-        let [p0, p1, p2, p3] = self.poly;
-        let mut j = [
-            p0 + s * (p1 + s * (p2 + s * p3)),
-            p1 + s * (2.0 * p2 + 3.0 * s * p3),
-            2.0 * p2 + 6.0 * s * p3,
-            6.0 * p3,
-        ];
-        if self.has_harmonic() {
-            let w = self.omega;
-            let (sn, cs) = if s == 0.0 {
-                (0.0, 1.0)
-            } else {
-                (w * s).sin_cos()
-            };
-            let hc = self.cos_amplitude * cs + self.sin_amplitude * sn;
-            let hs = -self.cos_amplitude * sn + self.sin_amplitude * cs;
-            j[0] += hc;
-            j[1] += w * hs;
-            j[2] -= w * w * hc;
-            j[3] -= w * w * w * hs;
-        }
-        j
+        let (sn, cs) = if s == 0.0 || !self.has_harmonic() {
+            (0.0, 1.0)
+        } else {
+            (self.omega * s).sin_cos()
+        };
+        self.jet_at_phase(s, cs, sn)
     }
 
     /// Value and derivatives at `s` given the harmonic phase `(cos ωs, sin ωs)`.

@@ -562,7 +562,8 @@ impl Simulator {
         r
     }
 
-    /// The band decision at rest: (up admissible, down admissible, a⁺, a⁻).
+    /// The band decision at rest (eqs 20–21): slide where the direction's own law accelerates
+    /// the bolster that way, else stick; ties by the one-sided sign of the Taylor jet.
     fn band_choice(&self, y: f64, t: f64) -> Mode {
         let up = self
             .acceleration_at_rest(SlidingDirection::Up, y, t)

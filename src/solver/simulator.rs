@@ -367,11 +367,26 @@ impl Simulator {
     /// Sets the host inputs for the coming advance; when they describe other functions of
     /// time, the current mode's closed form is re-rooted at the current state.
     pub fn set_inputs(&mut self, inputs: InputTrajectory) {
-        if !self.state.inputs.same_function(&inputs) {
-            self.reanchor();
-        }
+        let changed = !self.state.inputs.same_function(&inputs);
         self.state.inputs = inputs;
         self.signals_memo.set(None);
+        if changed {
+            self.reanchor();
+            // At rest the stick rule decides with the new inputs at once, so the outputs read
+            // before the next step belong to the motion that follows.
+            if self.options.method == Method::Exact && self.state.bolster_velocity == 0.0 {
+                let (t, y) = (self.state.time, self.state.bolster_displacement);
+                let to = self.decide(y, t);
+                if to != self.state.mode {
+                    self.state.mode = to;
+                    self.state.fresh_start = to != Mode::Stick;
+                    self.state.event_count += 1;
+                    if to == Mode::Stick {
+                        self.state.stick_count += 1;
+                    }
+                }
+            }
+        }
     }
 
     fn reanchor(&mut self) {

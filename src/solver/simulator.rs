@@ -396,6 +396,7 @@ impl Simulator {
             velocity: self.state.bolster_velocity,
         };
         self.state.trig = super::TrigCache::default();
+        self.state.quadrature_trig = [super::TrigCache::default(); 6];
         self.active = None;
     }
 
@@ -783,7 +784,8 @@ impl Simulator {
             *horizon = hz;
         }
         if track {
-            let (e, iy, iy2) = slide_integrals(law, seg, acc, force, g, s_a, end);
+            let caches = &mut self.state.quadrature_trig;
+            let (e, iy, iy2) = slide_integrals(law, seg, acc, force, g, s_a, end, caches);
             self.state.friction_energy += e;
             self.state.integral_displacement += iy;
             self.state.integral_displacement_squared += iy2;
@@ -1270,6 +1272,7 @@ const GL4: [(f64, f64); 4] = [
 /// Gauss–Legendre quadrature: 4 points when the piece spans ≤ 0.1 rad of the fastest
 /// frequency in the integrand (Ω + ν), else 6 points per sub-interval of ≤ 1 rad (relative
 /// quadrature error below 1e-14 either way).
+#[allow(clippy::too_many_arguments)]
 fn slide_integrals(
     law: &[f64; 4],
     seg: &SlideSegment,
@@ -1278,6 +1281,7 @@ fn slide_integrals(
     g: f64,
     s0: f64,
     len: f64,
+    caches: &mut [super::TrigCache; 6],
 ) -> (f64, f64, f64) {
     if len <= 0.0 {
         return (0.0, 0.0, 0.0);
@@ -1293,9 +1297,14 @@ fn slide_integrals(
     let (mut e, mut iy, mut iy2) = (0.0, 0.0, 0.0);
     for k in 0..subs {
         let mid = s0 + (k as f64 + 0.5) * width;
-        for &(x, w) in nodes {
+        for (&(x, w), cache) in nodes.iter().zip(caches.iter_mut()) {
             let s = mid + 0.5 * width * x;
-            let mo = seg.motion(s);
+            // On a uniform grid each node moves by the step: its sines and cosines rotate.
+            let mo = if subs == 1 {
+                seg.motion_cached(cache, s)
+            } else {
+                seg.motion(s)
+            };
             let q = g + base_acceleration_at(acc, seg, s, &mo)[0];
             let p = mo.v.abs() * ModeCoefficients::eval(law, mo.y, q, force.value(s));
             e += w * p;

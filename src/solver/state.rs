@@ -142,6 +142,9 @@ pub struct SolverState {
     pub anchor: Anchor,
     /// Trigonometric values of the last evaluation of the closed form.
     pub trig: super::exact::TrigCache,
+    /// The same for each Gauss–Legendre node of the statistics (nodes of consecutive equal
+    /// steps advance by rotation too).
+    pub quadrature_trig: [super::exact::TrigCache; 6],
 }
 
 impl SolverState {
@@ -169,6 +172,7 @@ impl SolverState {
                 velocity,
             },
             trig: super::exact::TrigCache::default(),
+            quadrature_trig: [super::exact::TrigCache::default(); 6],
         }
     }
 }

@@ -86,6 +86,20 @@ impl Parameters {
         ta / (ta + self.side_frame_angle.tan())
     }
 
+    /// The parameter set as JSON (field names as in the FMU, SI units).
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).unwrap_or_default()
+    }
+
+    /// A parameter set from JSON: missing fields take the Table 1 defaults, unknown fields
+    /// are an error, and the set is validated.
+    pub fn from_json(text: &str) -> Result<Self, ModelError> {
+        let p: Parameters = serde_json::from_str(text)
+            .map_err(|e| ModelError::other("parameters", format!("invalid parameter JSON: {e}")))?;
+        p.validate_ranges()?;
+        Ok(p)
+    }
+
     /// Checks every value for its own range; the well-posedness of the sliding modes is
     /// checked by [`crate::model::Coefficients::for_parameters`].
     pub fn validate_ranges(&self) -> Result<(), ModelError> {
@@ -136,5 +150,35 @@ impl Parameters {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Parameters;
+
+    #[test]
+    fn json_round_trip_is_exact() {
+        let p = Parameters {
+            wedge_angle: 0.1 + 0.2,
+            ..Parameters::default()
+        };
+        assert_eq!(Parameters::from_json(&p.to_json()), Ok(p));
+    }
+
+    #[test]
+    fn json_missing_fields_default_and_unknown_fields_fail() {
+        let p = Parameters::from_json(r#"{"bolster_mass": 1.3}"#);
+        assert_eq!(
+            p,
+            Ok(Parameters {
+                bolster_mass: 1.3,
+                ..Parameters::default()
+            })
+        );
+        let e = Parameters::from_json(r#"{"bolster_mas": 1.3}"#);
+        assert!(e.is_err_and(|e| e.message.contains("bolster_mas")));
+        let e = Parameters::from_json(r#"{"wedge_mass": -1}"#);
+        assert!(e.is_err_and(|e| e.name == "wedge_mass"));
     }
 }

@@ -130,12 +130,12 @@ fn readme_lists_every_variable() {
 
 #[test]
 fn guid_changes_with_the_interface() {
-    let g = INFO.guid();
+    let g = model_description::guid(&INFO);
     assert!(
         g.starts_with('{') && g.ends_with('}') && g.len() == 38,
         "{g}"
     );
     let mut other = INFO;
     other.version = "0.0.0-other";
-    assert_ne!(other.guid(), g);
+    assert_ne!(model_description::guid(&other), g);
 }

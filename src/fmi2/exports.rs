@@ -154,7 +154,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
         if fmuType != fmi2Type_fmi2CoSimulation {
             return fail("this FMU supports Co-Simulation only (fmuType must be fmi2CoSimulation)");
         }
-        let guid = M::info().guid();
+        let guid = super::model_description::guid(M::info());
         let given = if fmuGUID.is_null() {
             String::new()
         } else {

@@ -34,7 +34,29 @@ pub fn xml_without_guid(m: &ModelInfo) -> String {
 
 /// The complete modelDescription.xml.
 pub fn xml(m: &ModelInfo) -> String {
-    render(m, &m.guid())
+    render(m, &guid(m))
+}
+
+/// A GUID derived from every part of the interface (FNV-1a of the model description), so
+/// that it changes whenever the interface does.
+pub fn guid(m: &ModelInfo) -> String {
+    let xml = xml_without_guid(m);
+    let mut h1: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut h2: u64 = 0x8422_2325_cbf2_9ce4;
+    for b in xml.bytes() {
+        h1 = (h1 ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
+        h2 = (h2 ^ u64::from(b))
+            .wrapping_mul(0x0000_0100_0000_01b3)
+            .rotate_left(7);
+    }
+    format!(
+        "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
+        h1 >> 32,
+        (h1 >> 16) & 0xffff,
+        h1 & 0xffff,
+        h2 >> 48,
+        h2 & 0xffff_ffff_ffff
+    )
 }
 
 fn render(m: &ModelInfo, guid: &str) -> String {

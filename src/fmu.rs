@@ -706,6 +706,9 @@ impl SlaveModel for FrictionWedge {
         let dt = if order == 1 { 1e-5 } else { 1e-3 } / fastest;
         let at = |k: f64| -> Result<f64, String> {
             let mut c = sim.clone();
+            let mut opts = *c.options();
+            opts.stop_at_contact_loss = false;
+            c.set_options(opts);
             c.advance_to(t + k * dt, &mut |_| {})
                 .map_err(|e| e.message)?;
             Self::real_output(&c.outputs(), r).ok_or_else(|| "no such output".to_string())

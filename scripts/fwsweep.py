@@ -31,22 +31,22 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 FMU_PATH = ROOT / "target" / "fmu" / "FrictionWedge.fmu"
 
-#: Table 1 of Lyu et al. (2021), SI units (the FMU's defaults).
-TABLE1 = {
-    "wedge_mass": 0.17,
-    "bolster_mass": 0.7,
-    "wedge_spring_stiffness": 2550.6,
-    "bolster_spring_stiffness": 5101.2,
-    "wedge_angle": math.radians(37.5),
-    "side_frame_angle": math.radians(4.0),
-    "friction_coefficient_wedge_side_frame": 0.29,
-    "friction_coefficient_wedge_bolster": 0.29,
-    "wedge_spring_offset": -0.00346,
-    "bolster_spring_offset": 0.00304,
-    "gravity": 9.81,
-    "excitation_amplitude": 0.015,
-    "excitation_frequency": 7.0,
-}
+def _parameter_defaults() -> dict:
+    """Start values of the Real parameters, read from the committed modelDescription.xml (the
+    FMU's single source of truth): Table 1 of Lyu et al. (2021) and the default excitation."""
+    import xml.etree.ElementTree as ET
+
+    root = ET.parse(ROOT / "modelDescription" / "modelDescription.xml").getroot()
+    out = {}
+    for v in root.iter("ScalarVariable"):
+        real = v.find("Real")
+        if v.get("causality") == "parameter" and real is not None and real.get("start"):
+            out[v.get("name")] = float(real.get("start"))
+    return out
+
+
+#: The FMU's parameter defaults (Table 1, A = 15 mm, f = 7 Hz), SI units.
+TABLE1 = _parameter_defaults()
 
 #: Recorded in the fine steady-state period and in time series.
 SERIES_VARS = [

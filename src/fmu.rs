@@ -755,7 +755,7 @@ impl SlaveModel for FrictionWedge {
         let mut opts = *sim.options();
         opts.stop_at_contact_loss = discard || !self.contact_loss_episode;
         sim.set_options(opts);
-        let saved = sim.clone();
+        let saved = *sim.state();
         let mut warned = false;
         let events_on = log.enabled(LogCategory::Events);
         let mut on_event = |e: &Event| {
@@ -766,7 +766,9 @@ impl SlaveModel for FrictionWedge {
         loop {
             match sim.advance_to(t_end, &mut on_event) {
                 Err(e) => {
-                    *sim = saved;
+                    // Leave the instance as it was before the step.
+                    sim.set_state(saved).map_err(|e| e.message)?;
+                    sim.set_options(opts);
                     return Err(e.message);
                 }
                 Ok(Advance::Completed) => break,

@@ -72,7 +72,8 @@ fn quadratic_root(g: f64, g1: f64, c: f64) -> f64 {
     if c < 0.0 {
         let root = (g1 * g1 - 2.0 * c * g).sqrt();
         if g1 <= 0.0 {
-            2.0 * g / (root - g1)
+            // g = g1 = 0 gives 0/0: the quadratic is negative at once, its root is 0.
+            (2.0 * g / (root - g1)).max(0.0)
         } else {
             (g1 + root) / -c
         }
@@ -95,13 +96,46 @@ fn quadratic_root(g: f64, g1: f64, c: f64) -> f64 {
 #[inline]
 fn local_step(j: GuardJet, m2: f64, m3: f64, d: f64) -> f64 {
     let [g, g1, g2] = j;
-    let f = |delta: f64| quadratic_root(g, g1, (g2 - m3 * delta).max(-m2));
+    let f = |delta: f64| quadratic_root(g, g1, (g2 - m3 * delta / 3.0).max(-m2));
     let wide = f(d);
     if wide > d {
         wide.min(f(wide)).max(d)
     } else {
         d
     }
+}
+
+/// [`quadratic_root`] with one division and no branch on the data (the cases are selects):
+/// the first positive root of `g + g1 δ + c δ²/2` for g > 0, +∞ when there is none.
+#[inline(always)]
+fn first_root(g: f64, g1: f64, c: f64) -> f64 {
+    let disc = g1 * g1 - 2.0 * c * g;
+    let sq = disc.max(0.0).sqrt();
+    let falling = g1 <= 0.0;
+    let num = if falling { 2.0 * g } else { g1 + sq };
+    let den = if falling { sq - g1 } else { -c };
+    let r = num / den;
+    let none = disc < 0.0 || (!falling && c >= 0.0);
+    if none {
+        f64::INFINITY
+    } else if r >= 0.0 {
+        r
+    } else {
+        // NaN (a non-finite jet): no step is certified.
+        0.0
+    }
+}
+
+/// The certified step from a point where g > 0, from two bounds computed side by side: the
+/// global curvature bound (`g'' ≥ -M2`) and the local one over a window Δ (`g'' ≥ g2 - M3 Δ/3`
+/// in the Taylor remainder), Δ a little beyond the Newton step when g falls, else `hint`.
+#[inline(always)]
+fn fast_step(j: GuardJet, m2: f64, m3: f64, hint: f64) -> f64 {
+    let [g, g1, g2] = j;
+    let global = first_root(g, g1, -m2);
+    let window = if g1 < 0.0 { 1.25 * (g / -g1) } else { hint };
+    let local = first_root(g, g1, (g2 - m3 * window / 3.0).max(-m2)).min(window);
+    global.max(local)
 }
 
 /// When g > 0 is about to fall through a simple zero: an interval `[δ_lo, δ_up]` of width at
@@ -116,8 +150,8 @@ fn bracketed_zero(j: GuardJet, m2: f64, m3: f64) -> Option<(f64, f64)> {
     }
     // Curvature bounds over [0, Δ], Δ twice the Newton step (the zero lies well inside).
     let delta = 2.0 * (g / -g1);
-    let lo = quadratic_root(g, g1, (g2 - m3 * delta).max(-m2));
-    let up = quadratic_root(g, g1, (g2 + m3 * delta).min(m2));
+    let lo = quadratic_root(g, g1, (g2 - m3 * delta / 3.0).max(-m2));
+    let up = quadratic_root(g, g1, (g2 + m3 * delta / 3.0).min(m2));
     if up <= delta && up - lo <= ROOT_TOLERANCE {
         Some((quadratic_root(g, g1, g2).clamp(lo, up), up))
     } else {
@@ -134,6 +168,7 @@ pub fn first_zero(g: impl Fn(f64) -> GuardJet, h: f64, m2: f64, m3: f64) -> Opti
     }
     let mut s = 0.0;
     let mut jet = j0;
+    let mut hint = 0.0;
     for _ in 0..MAX_ITERATIONS {
         if s > 0.0 {
             if let Some((z, up)) = bracketed_zero(jet, m2, m3) {
@@ -142,7 +177,17 @@ pub fn first_zero(g: impl Fn(f64) -> GuardJet, h: f64, m2: f64, m3: f64) -> Opti
                 }
             }
         }
-        let mut d = local_step(jet, m2, m3, safe_step(jet, m2, m3));
+        let mut d = if s > 0.0 {
+            fast_step(jet, m2, m3, hint)
+        } else if jet[0] == 0.0 && jet[1] > 0.0 && m3 > 0.0 {
+            // Leaving a zero upwards: g ≥ g1 δ + g2 δ²/2 - M3 δ³/6 stays > 0 up to the
+            // positive root of the quadratic factor.
+            let [_, g1, g2] = jet;
+            let cubic = (0.5 * g2 + (0.25 * g2 * g2 + 2.0 * m3 * g1 / 3.0).sqrt()) * 3.0 / m3;
+            cubic.max(local_step(jet, m2, m3, safe_step(jet, m2, m3)))
+        } else {
+            local_step(jet, m2, m3, safe_step(jet, m2, m3))
+        };
         if s > 0.0 && d < ROOT_TOLERANCE {
             // At a zero within rounding: polish once with Newton from below.
             let [v, d1, _] = jet;
@@ -162,6 +207,7 @@ pub fn first_zero(g: impl Fn(f64) -> GuardJet, h: f64, m2: f64, m3: f64) -> Opti
             return (jh[0] <= 0.0).then(|| refine(&g, s, h));
         }
         let next = s + d;
+        hint = 2.0 * d;
         let jn = g(next);
         if jn[0] < 0.0 {
             return Some(refine(&g, s, next));
@@ -227,6 +273,90 @@ mod tests {
         let g = |s: f64| [s * s * (1.0 - s), 2.0 * s - 3.0 * s * s, 2.0 - 6.0 * s];
         let r = first_zero(g, 2.0, 10.0, 6.0).unwrap_or(f64::NAN);
         assert!((r - 1.0).abs() < 1e-13, "root {r}");
+    }
+
+    #[test]
+    fn a_flat_start_curving_down_has_no_step() {
+        // g = g1 = 0 with c < 0 used to give 0/0.
+        assert_eq!(quadratic_root(0.0, 0.0, -1.0), 0.0);
+        assert_eq!(first_root(1.0, 0.0, 0.0), f64::INFINITY);
+        assert_eq!(first_root(1.0, f64::NAN, -1.0), 0.0);
+    }
+
+    /// First zero of `g` on [0, h] by dense sampling and bisection (the reference).
+    fn scanned_zero(g: impl Fn(f64) -> f64, h: f64, n: usize) -> Option<f64> {
+        let mut prev = 0.0;
+        for k in 1..=n {
+            let x = h * k as f64 / n as f64;
+            if g(x) <= 0.0 {
+                let (mut lo, mut hi) = (prev, x);
+                for _ in 0..200 {
+                    let mid = 0.5 * (lo + hi);
+                    if g(mid) > 0.0 {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                return Some(hi);
+            }
+            prev = x;
+        }
+        None
+    }
+
+    #[test]
+    fn sums_of_two_sinusoids_match_a_dense_scan() {
+        // Guards like the sliding velocity: v(s) = A sin(Ωs + φ) + B sin(νs + ψ) + c, started
+        // where v > 0, with the exact derivative bounds |v''| ≤ AΩ² + Bν², |v'''| ≤ AΩ³ + Bν³.
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut uniform = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut found = 0;
+        for _ in 0..400 {
+            let (a, b) = (0.1 + uniform(), uniform());
+            let (w, nu) = (50.0 + 100.0 * uniform(), 5.0 + 100.0 * uniform());
+            let (phi, psi) = (6.3 * uniform(), 6.3 * uniform());
+            // Every other case starts at a zero going up (a slide leaving rest).
+            let from_zero = uniform() < 0.5;
+            let c = if from_zero {
+                -(a * phi.sin() + b * psi.sin())
+            } else {
+                0.5 * (uniform() - 0.5)
+            };
+            let v = |s: f64| a * (w * s + phi).sin() + b * (nu * s + psi).sin() + c;
+            let rising = a * w * phi.cos() + b * nu * psi.cos() > 0.0;
+            if (from_zero && !rising) || (!from_zero && v(0.0) <= 0.0) {
+                continue;
+            }
+            let jet = |s: f64| {
+                [
+                    if s == 0.0 && from_zero { 0.0 } else { v(s) },
+                    a * w * (w * s + phi).cos() + b * nu * (nu * s + psi).cos(),
+                    -a * w * w * (w * s + phi).sin() - b * nu * nu * (nu * s + psi).sin(),
+                ]
+            };
+            let (m2, m3) = (a * w * w + b * nu * nu, a * w.powi(3) + b * nu.powi(3));
+            let h = 0.2;
+            let got = first_zero(jet, h, m2, m3);
+            // The scan starts just after a starting zero.
+            let want = scanned_zero(|s| if s < 1e-9 { 1.0 } else { v(s) }, h, 200_000);
+            assert!(got.is_some() || want.is_none(), "missed the zero at {want:?}");
+            match (got, want) {
+                (Some(x), Some(y)) => {
+                    found += 1;
+                    assert!((x - y).abs() < 1e-11, "zero {x} vs scanned {y}");
+                }
+                // A scan can miss a zero pair closer than its spacing; the search may not.
+                (Some(x), None) => assert!(v(x).abs() < 1e-9, "zero {x} not confirmed"),
+                _ => {}
+            }
+        }
+        assert!(found > 100, "only {found} cases had a zero");
     }
 
     #[test]

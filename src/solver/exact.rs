@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use super::pair::F2;
 use super::signal::Signal;
-use super::trig::sin_cos;
+use super::trig::{sin_cos, sin_cos2};
 
 /// The last sines and cosines a segment evaluation used, for advancing them by rotation on a
 /// uniform grid. Part of the solver state (so that a restored state continues bit-identically).
@@ -284,12 +284,12 @@ impl SlideSegment {
     /// Full motion jet at `s` (acceleration and higher from the equation of motion).
     pub fn motion(&self, s: f64) -> Motion {
         let (k1, k2) = self.rates();
-        let t2 = if self.forcing.has_harmonic() {
-            sin_cos(k2 * s)
+        let (t1, t2) = if self.forcing.has_harmonic() {
+            sin_cos2(k1 * s, k2 * s)
         } else {
-            (0.0, 1.0)
+            (sin_cos(k1 * s), (0.0, 1.0))
         };
-        self.motion_trig(s, sin_cos(k1 * s), t2)
+        self.motion_trig(s, t1, t2)
     }
 
     /// [`SlideSegment::motion`], with the sines and cosines advanced by rotation when `s`
@@ -362,18 +362,16 @@ impl SlideSegment {
         let harmonic = self.forcing.has_harmonic();
         let step = s - cache.s;
         let same_step = cache.same_step(step);
-        let t1 = sin_cos(k1 * s);
-        let t2 = if harmonic {
-            sin_cos(k2 * s)
+        let (t1, t2) = if harmonic {
+            sin_cos2(k1 * s, k2 * s)
         } else {
-            (0.0, 1.0)
+            (sin_cos(k1 * s), (0.0, 1.0))
         };
         if cache.valid && step > 0.0 && !same_step {
-            cache.r1 = sin_cos(k1 * step);
-            cache.r2 = if harmonic {
-                sin_cos(k2 * step)
+            (cache.r1, cache.r2) = if harmonic {
+                sin_cos2(k1 * step, k2 * step)
             } else {
-                (0.0, 1.0)
+                (sin_cos(k1 * step), (0.0, 1.0))
             };
             cache.step = step;
             cache.rotation_valid = true;
@@ -522,8 +520,8 @@ impl SlideSegment {
         if let Some([a1, b1, cc, dd]) = self.direct {
             // Term by term from the direct form: y = a1 cos Ωs + b1 sin Ωs + cc cos νs +
             // dd sin νs + Y_p(s), Y_p cubic.
-            let hom = a1.hypot(b1);
-            let har = cc.hypot(dd);
+            let hom = (a1 * a1 + b1 * b1).sqrt();
+            let har = (cc * cc + dd * dd).sqrt();
             let nu = self.forcing.omega.abs();
             let q = self.particular;
             let reach = s0.abs() + h;

@@ -9,8 +9,10 @@ use std::ops::{Add, Mul, Sub};
 
 #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
 use std::arch::x86_64::{
-    __m128d, _mm_add_pd, _mm_cvtsd_f64, _mm_mul_pd, _mm_set1_pd, _mm_set_pd, _mm_sub_pd,
-    _mm_unpackhi_pd, _mm_unpacklo_pd,
+    __m128d, _mm_add_epi64, _mm_add_pd, _mm_and_pd, _mm_and_si128, _mm_andnot_pd, _mm_castpd_si128,
+    _mm_castsi128_pd, _mm_cvtsd_f64, _mm_mul_pd, _mm_or_pd, _mm_set1_epi64x, _mm_set1_pd,
+    _mm_set_pd, _mm_setzero_si128, _mm_slli_epi64, _mm_sub_epi64, _mm_sub_pd, _mm_unpackhi_pd,
+    _mm_unpacklo_pd, _mm_xor_pd,
 };
 
 /// `[lo, hi]`.
@@ -56,6 +58,38 @@ impl F2 {
     pub(crate) fn highs(a: F2, b: F2) -> F2 {
         F2(unsafe { _mm_unpackhi_pd(a.0, b.0) })
     }
+
+    /// The quadrant signs of a lane whose low two bits (of its IEEE pattern) are `n mod 4`:
+    /// `((n & 2) << 62, ((n + 1) & 2) << 62)` as sign masks, and the swap mask `n & 1`
+    /// (all ones when odd), as in the scalar [`super::trig`] code.
+    #[inline(always)]
+    pub(crate) fn quadrant_masks(self) -> (F2, F2, F2) {
+        unsafe {
+            let n = _mm_castpd_si128(self.0);
+            let two = _mm_set1_epi64x(2);
+            let one = _mm_set1_epi64x(1);
+            let sin_sign = _mm_slli_epi64(_mm_and_si128(n, two), 62);
+            let cos_sign = _mm_slli_epi64(_mm_and_si128(_mm_add_epi64(n, one), two), 62);
+            let swap = _mm_sub_epi64(_mm_setzero_si128(), _mm_and_si128(n, one));
+            (
+                F2(_mm_castsi128_pd(sin_sign)),
+                F2(_mm_castsi128_pd(cos_sign)),
+                F2(_mm_castsi128_pd(swap)),
+            )
+        }
+    }
+
+    /// Lane by lane `mask ? a : b` (mask lanes all ones or all zeros).
+    #[inline(always)]
+    pub(crate) fn select(mask: F2, a: F2, b: F2) -> F2 {
+        F2(unsafe { _mm_or_pd(_mm_and_pd(mask.0, a.0), _mm_andnot_pd(mask.0, b.0)) })
+    }
+
+    /// Lane by lane bitwise exclusive or (a sign flip with a sign mask).
+    #[inline(always)]
+    pub(crate) fn xor(self, mask: F2) -> F2 {
+        F2(unsafe { _mm_xor_pd(self.0, mask.0) })
+    }
 }
 
 #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
@@ -90,6 +124,38 @@ impl F2 {
     #[inline(always)]
     pub(crate) fn highs(a: F2, b: F2) -> F2 {
         F2([a.0[1], b.0[1]])
+    }
+
+    /// See the SSE2 version.
+    #[inline(always)]
+    pub(crate) fn quadrant_masks(self) -> (F2, F2, F2) {
+        let lane = |x: f64| {
+            let n = x.to_bits();
+            (
+                f64::from_bits((n & 2) << 62),
+                f64::from_bits((n.wrapping_add(1) & 2) << 62),
+                f64::from_bits(0u64.wrapping_sub(n & 1)),
+            )
+        };
+        let (a, b) = (lane(self.0[0]), lane(self.0[1]));
+        (F2([a.0, b.0]), F2([a.1, b.1]), F2([a.2, b.2]))
+    }
+
+    /// Lane by lane `mask ? a : b` (mask lanes all ones or all zeros).
+    #[inline(always)]
+    pub(crate) fn select(mask: F2, a: F2, b: F2) -> F2 {
+        let pick = |m: f64, x: f64, y: f64| if m.to_bits() != 0 { x } else { y };
+        F2([
+            pick(mask.0[0], a.0[0], b.0[0]),
+            pick(mask.0[1], a.0[1], b.0[1]),
+        ])
+    }
+
+    /// Lane by lane bitwise exclusive or (a sign flip with a sign mask).
+    #[inline(always)]
+    pub(crate) fn xor(self, mask: F2) -> F2 {
+        let x = |a: f64, m: f64| f64::from_bits(a.to_bits() ^ m.to_bits());
+        F2([x(self.0[0], mask.0[0]), x(self.0[1], mask.0[1])])
     }
 }
 

@@ -3,6 +3,8 @@
 //! [-π/4, π/4] (each below 1 ulp there); the quadrant is applied without branches. Within
 //! 1–2 ulp of the platform libm (tested). Other arguments (|x| > 1e5, ±∞, NaN) go to the libm.
 
+use super::pair::F2;
+
 const FRAC_2_PI: f64 = std::f64::consts::FRAC_2_PI;
 // π/2 = P1 + P2 + P3 + P3T, P1..P3 with 33 significant bits each (fdlibm's pio2_1, pio2_2,
 // pio2_3, pio2_3t), so that k·P1, k·P2, k·P3 are exact for |k| < 2^20.
@@ -39,18 +41,56 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     }
 }
 
+/// ((sin x0, cos x0), (sin x1, cos x1)) of two arguments at once: the operations of
+/// [`sin_cos`] on both lanes of one vector (the same doubles).
+#[inline]
+pub fn sin_cos2(x0: f64, x1: f64) -> ((f64, f64), (f64, f64)) {
+    if x0.abs() <= LIMIT && x1.abs() <= LIMIT {
+        let (s, c) = reduced2(F2::new(x0, x1));
+        ((s.lo(), c.lo()), (s.hi(), c.hi()))
+    } else {
+        (sin_cos(x0), sin_cos(x1))
+    }
+}
+
+/// [`reduced`] lane by lane.
+#[inline(always)]
+fn reduced2(x: F2) -> (F2, F2) {
+    let c = F2::splat;
+    let shifted = x * c(FRAC_2_PI) + c(SHIFTER);
+    let k = shifted - c(SHIFTER);
+    let r = ((x - k * c(P1)) - k * c(P2)) - k * c(P3) - k * c(P3T);
+    let z = r * r;
+    let v = z * r;
+    let z2 = z * z;
+    let sr = (c(S2) + z * c(S3)) + z2 * ((c(S4) + z * c(S5)) + z2 * c(S6));
+    let s = r + v * (c(S1) + z * sr);
+    let cr = z2 * ((c(C1) + z * c(C2)) + z2 * ((c(C3) + z * c(C4)) + z2 * (c(C5) + z * c(C6))));
+    let hz = c(0.5) * z;
+    let w = c(1.0) - hz;
+    let co = w + (((c(1.0) - w) - hz) + cr);
+    // The low bits of the shifted value are k mod 4 (the shifter is a multiple of 4).
+    let (sin_sign, cos_sign, swap) = shifted.quadrant_masks();
+    (
+        F2::select(swap, co, s).xor(sin_sign),
+        F2::select(swap, s, co).xor(cos_sign),
+    )
+}
+
+/// k = x·2/π rounded to nearest by adding and subtracting 1.5·2^52 (exact for |x·2/π| < 2^51).
+const SHIFTER: f64 = 6_755_399_441_055_744.0;
+
 #[inline(always)]
 fn reduced(x: f64) -> (f64, f64) {
-    // k = x·2/π rounded to nearest by the 1.5·2^52 shifter (exact for |x·2/π| < 2^51).
-    const SHIFTER: f64 = 6_755_399_441_055_744.0;
     let k = (x * FRAC_2_PI + SHIFTER) - SHIFTER;
     // x - k·P1 is exact (Sterbenz); the later parts are exact products.
     let r = ((x - k * P1) - k * P2) - k * P3 - k * P3T;
     let z = r * r;
     let v = z * r;
-    let sr = S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)));
+    let z2 = z * z;
+    let sr = (S2 + z * S3) + z2 * ((S4 + z * S5) + z2 * S6);
     let s = r + v * (S1 + z * sr);
-    let cr = z * z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6)))));
+    let cr = z2 * ((C1 + z * C2) + z2 * ((C3 + z * C4) + z2 * (C5 + z * C6)));
     let hz = 0.5 * z;
     let w = 1.0 - hz;
     let c = w + (((1.0 - w) - hz) + cr);
@@ -117,6 +157,23 @@ mod tests {
             }
         }
         assert_eq!(sin_cos(0.0), (0.0, 1.0));
+    }
+
+    #[test]
+    fn two_lanes_are_the_scalar_results() {
+        let mut x = -3000.0;
+        while x < 3000.0 {
+            let y = 0.37 * x - 11.0;
+            let (a, b) = super::sin_cos2(x, y);
+            for (got, want) in [(a, sin_cos(x)), (b, sin_cos(y))] {
+                assert_eq!(got.0.to_bits(), want.0.to_bits(), "sin {x}");
+                assert_eq!(got.1.to_bits(), want.1.to_bits(), "cos {x}");
+            }
+            x += 0.012_345_678_9;
+        }
+        let big = super::sin_cos2(2e5, 0.5);
+        assert_eq!(big, (2e5_f64.sin_cos(), sin_cos(0.5)));
+        assert!(super::sin_cos2(f64::NAN, 1.0).0 .0.is_nan());
     }
 
     #[test]

@@ -345,7 +345,10 @@ mod tests {
             let got = first_zero(jet, h, m2, m3);
             // The scan starts just after a starting zero.
             let want = scanned_zero(|s| if s < 1e-9 { 1.0 } else { v(s) }, h, 200_000);
-            assert!(got.is_some() || want.is_none(), "missed the zero at {want:?}");
+            assert!(
+                got.is_some() || want.is_none(),
+                "missed the zero at {want:?}"
+            );
             match (got, want) {
                 (Some(x), Some(y)) => {
                     found += 1;

@@ -12,8 +12,26 @@ use super::trig::{sin_cos, sin_cos2};
 
 /// The last sines and cosines a segment evaluation used, for advancing them by rotation on a
 /// uniform grid. Part of the solver state (so that a restored state continues bit-identically).
+/// Held as the lanes of the two angles (`sin = [sin θ1, sin θ2]`, ...), so that one grid step
+/// loads and stores whole vectors; serialized as the (sin, cos) pairs of each angle.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(from = "TrigCacheRecord", into = "TrigCacheRecord")]
 pub struct TrigCache {
+    s: f64,
+    step: f64,
+    sin: [f64; 2],
+    cos: [f64; 2],
+    /// The rotation by the cached step, sines and cosines of k1 step, k2 step.
+    step_sin: [f64; 2],
+    step_cos: [f64; 2],
+    rotations: u32,
+    valid: bool,
+    rotation_valid: bool,
+}
+
+/// The serialized form of [`TrigCache`]: each angle's (sin, cos) and step rotation.
+#[derive(Debug, Clone, Copy, Serialize, Deserialize)]
+struct TrigCacheRecord {
     s: f64,
     step: f64,
     t1: (f64, f64),
@@ -25,7 +43,45 @@ pub struct TrigCache {
     rotation_valid: bool,
 }
 
+impl From<TrigCacheRecord> for TrigCache {
+    fn from(r: TrigCacheRecord) -> Self {
+        Self {
+            s: r.s,
+            step: r.step,
+            sin: [r.t1.0, r.t2.0],
+            cos: [r.t1.1, r.t2.1],
+            step_sin: [r.r1.0, r.r2.0],
+            step_cos: [r.r1.1, r.r2.1],
+            rotations: r.rotations,
+            valid: r.valid,
+            rotation_valid: r.rotation_valid,
+        }
+    }
+}
+
+impl From<TrigCache> for TrigCacheRecord {
+    fn from(c: TrigCache) -> Self {
+        Self {
+            s: c.s,
+            step: c.step,
+            t1: (c.sin[0], c.cos[0]),
+            t2: (c.sin[1], c.cos[1]),
+            r1: (c.step_sin[0], c.step_cos[0]),
+            r2: (c.step_sin[1], c.step_cos[1]),
+            rotations: c.rotations,
+            valid: c.valid,
+            rotation_valid: c.rotation_valid,
+        }
+    }
+}
+
 impl TrigCache {
+    /// (sin, cos) of angle `k` (0: θ1, 1: θ2).
+    #[inline]
+    fn angle(&self, k: usize) -> (f64, f64) {
+        (self.sin[k], self.cos[k])
+    }
+
     /// Steps of a uniform grid in absolute time differ by rounding (ulp of t): the cached
     /// rotation applies when `step` matches the cached step to 1e-9 relative.
     #[inline]
@@ -70,12 +126,10 @@ impl TrigCache {
         if !(same_step && self.rotations < 128) {
             return None;
         }
-        // Each angle's (sin, cos) is loaded and stored as one vector (a load that matches the
-        // previous step's store is forwarded from it; a load straddling two stores waits).
-        let (t1, t2) = (F2::new(self.t1.0, self.t1.1), F2::new(self.t2.0, self.t2.1));
-        let (sn, cs) = (F2::lows(t1, t2), F2::highs(t1, t2));
-        let (r1, r2) = (F2::new(self.r1.0, self.r1.1), F2::new(self.r2.0, self.r2.1));
-        let (rs, rc) = (F2::lows(r1, r2), F2::highs(r1, r2));
+        // The sines and cosines are loaded and stored as whole vectors (each load is forwarded
+        // from the previous step's store of the same vector).
+        let (sn, cs) = (F2::load(&self.sin), F2::load(&self.cos));
+        let (rs, rc) = (F2::load(&self.step_sin), F2::load(&self.step_cos));
         // One rotation by the cached step corrected by the small difference e = k d (sin e ≈ e,
         // cos e ≈ 1 - e²/2): `rot((a, b), (c, d)) = (a d + b c, b d - a c)` for (sin, cos).
         // The correction is applied to the step's rotation, off the chain of the angles.
@@ -86,9 +140,8 @@ impl TrigCache {
         let cs2 = cs * rc - sn * rs;
         self.rotations += 1;
         self.s = s;
-        let (t1, t2) = (F2::lows(sn2, cs2), F2::highs(sn2, cs2));
-        self.t1 = (t1.lo(), t1.hi());
-        self.t2 = (t2.lo(), t2.hi());
+        sn2.store(&mut self.sin);
+        cs2.store(&mut self.cos);
         Some((sn2, cs2))
     }
 }
@@ -351,7 +404,7 @@ impl SlideSegment {
 
     /// The full jet at the cache's last point `s`, without trigonometry.
     pub fn motion_from_cache(&self, cache: &TrigCache, s: f64) -> Option<Motion> {
-        (cache.valid && cache.s == s).then(|| self.motion_trig(s, cache.t1, cache.t2))
+        (cache.valid && cache.s == s).then(|| self.motion_trig(s, cache.angle(0), cache.angle(1)))
     }
 
     fn advance_trig(&self, cache: &mut TrigCache, s: f64) -> ((f64, f64), (f64, f64)) {
@@ -368,18 +421,20 @@ impl SlideSegment {
             (sin_cos(k1 * s), (0.0, 1.0))
         };
         if cache.valid && step > 0.0 && !same_step {
-            (cache.r1, cache.r2) = if harmonic {
+            let (r1, r2) = if harmonic {
                 sin_cos2(k1 * step, k2 * step)
             } else {
                 (sin_cos(k1 * step), (0.0, 1.0))
             };
+            cache.step_sin = [r1.0, r2.0];
+            cache.step_cos = [r1.1, r2.1];
             cache.step = step;
             cache.rotation_valid = true;
         }
         cache.rotations = 0;
         cache.s = s;
-        cache.t1 = t1;
-        cache.t2 = t2;
+        cache.sin = [t1.0, t2.0];
+        cache.cos = [t1.1, t2.1];
         cache.valid = true;
         (t1, t2)
     }

@@ -3,16 +3,17 @@
 //!
 //! SAFETY (every `unsafe` block below): the SSE2 intrinsics are only compiled where the
 //! target has SSE2 (`cfg(target_feature = "sse2")`, part of the x86_64 baseline); they take
-//! and return values, no pointers.
+//! and return values, but for `load`/`store`, whose pointers come from a `&[f64; 2]` /
+//! `&mut [f64; 2]` (two valid, unaligned-allowed doubles).
 
 use std::ops::{Add, Mul, Sub};
 
 #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
 use std::arch::x86_64::{
     __m128d, _mm_add_epi64, _mm_add_pd, _mm_and_pd, _mm_and_si128, _mm_andnot_pd, _mm_castpd_si128,
-    _mm_castsi128_pd, _mm_cvtsd_f64, _mm_mul_pd, _mm_or_pd, _mm_set1_epi64x, _mm_set1_pd,
-    _mm_set_pd, _mm_setzero_si128, _mm_slli_epi64, _mm_sub_epi64, _mm_sub_pd, _mm_unpackhi_pd,
-    _mm_unpacklo_pd, _mm_xor_pd,
+    _mm_castsi128_pd, _mm_cvtsd_f64, _mm_loadu_pd, _mm_mul_pd, _mm_or_pd, _mm_set1_epi64x,
+    _mm_set1_pd, _mm_set_pd, _mm_setzero_si128, _mm_slli_epi64, _mm_storeu_pd, _mm_sub_epi64,
+    _mm_sub_pd, _mm_unpackhi_pd, _mm_xor_pd,
 };
 
 /// `[lo, hi]`.
@@ -37,6 +38,18 @@ impl F2 {
         F2(unsafe { _mm_set1_pd(x) })
     }
 
+    /// `[a[0], a[1]]` in one load.
+    #[inline(always)]
+    pub(crate) fn load(a: &[f64; 2]) -> Self {
+        F2(unsafe { _mm_loadu_pd(a.as_ptr()) })
+    }
+
+    /// Both lanes into `a` in one store.
+    #[inline(always)]
+    pub(crate) fn store(self, a: &mut [f64; 2]) {
+        unsafe { _mm_storeu_pd(a.as_mut_ptr(), self.0) }
+    }
+
     #[inline(always)]
     pub(crate) fn lo(self) -> f64 {
         unsafe { _mm_cvtsd_f64(self.0) }
@@ -45,18 +58,6 @@ impl F2 {
     #[inline(always)]
     pub(crate) fn hi(self) -> f64 {
         unsafe { _mm_cvtsd_f64(_mm_unpackhi_pd(self.0, self.0)) }
-    }
-
-    /// `[a.lo, b.lo]`.
-    #[inline(always)]
-    pub(crate) fn lows(a: F2, b: F2) -> F2 {
-        F2(unsafe { _mm_unpacklo_pd(a.0, b.0) })
-    }
-
-    /// `[a.hi, b.hi]`.
-    #[inline(always)]
-    pub(crate) fn highs(a: F2, b: F2) -> F2 {
-        F2(unsafe { _mm_unpackhi_pd(a.0, b.0) })
     }
 
     /// The quadrant signs of a lane whose low two bits (of its IEEE pattern) are `n mod 4`:
@@ -104,6 +105,18 @@ impl F2 {
         F2([x, x])
     }
 
+    /// `[a[0], a[1]]`.
+    #[inline(always)]
+    pub(crate) fn load(a: &[f64; 2]) -> Self {
+        F2(*a)
+    }
+
+    /// Both lanes into `a`.
+    #[inline(always)]
+    pub(crate) fn store(self, a: &mut [f64; 2]) {
+        *a = self.0;
+    }
+
     #[inline(always)]
     pub(crate) fn lo(self) -> f64 {
         self.0[0]
@@ -112,18 +125,6 @@ impl F2 {
     #[inline(always)]
     pub(crate) fn hi(self) -> f64 {
         self.0[1]
-    }
-
-    /// `[a.lo, b.lo]`.
-    #[inline(always)]
-    pub(crate) fn lows(a: F2, b: F2) -> F2 {
-        F2([a.0[0], b.0[0]])
-    }
-
-    /// `[a.hi, b.hi]`.
-    #[inline(always)]
-    pub(crate) fn highs(a: F2, b: F2) -> F2 {
-        F2([a.0[1], b.0[1]])
     }
 
     /// See the SSE2 version.
@@ -196,7 +197,8 @@ mod tests {
         assert_eq!(r.lo().to_bits(), (x0 * y0 + x0 - y0).to_bits());
         assert_eq!(r.hi().to_bits(), (x1 * y1 + x1 - y1).to_bits());
         assert_eq!(F2::splat(4.0).hi(), 4.0);
-        assert_eq!(F2::lows(a, b).hi(), y0);
-        assert_eq!(F2::highs(a, b).lo(), x1);
+        let mut out = [0.0; 2];
+        F2::load(&[x0, y1]).store(&mut out);
+        assert_eq!(out, [x0, y1]);
     }
 }

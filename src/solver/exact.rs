@@ -76,6 +76,12 @@ impl From<TrigCache> for TrigCacheRecord {
 }
 
 impl TrigCache {
+    /// True when the cache holds the angles at local time `s`.
+    #[inline]
+    pub(crate) fn holds(&self, s: f64) -> bool {
+        self.valid && self.s == s
+    }
+
     /// (sin, cos) of angle `k` (0: θ1, 1: θ2).
     #[inline]
     fn angle(&self, k: usize) -> (f64, f64) {
@@ -587,5 +593,308 @@ impl SlideSegment {
             smax = smax.min(self.omega2 * self.omega2 * hom + nu * nu * nu * nu * har);
         }
         (amax, jmax, smax)
+    }
+}
+
+/// Closed-form statistics of a slide piece: ∫Y_b, ∫Y_b² and the friction energy ∫P over
+/// `[s0, s1]`, for a segment in the direct form with a constant particular solution q0, a
+/// constant external force F and a base acceleration that is a harmonic of the forcing's ν
+/// plus a constant (the internal excitation and constant host inputs).
+///
+/// - `Ω² ∫y = ∫r - Δv` (the equation of motion), `∫r` from the forcing's closed form.
+/// - `∫y²` from the antiderivative of the squared direct form: constant terms, the harmonics
+///   2Ω, 2ν, Ω ± ν and the cross terms with q0 (the direct form keeps `|Ω - ν|` away from 0).
+/// - `P = sgn(v) v (c0 y + c1 (g + Ÿ_s) + c2 F + c3)`, and with `l Ÿ_s = k - r` (k constant)
+///   and `r = ÿ + Ω² y`, `∫v Ÿ_s = (k Δy - Δ(v²)/2 - Ω² Δ(y²)/2) / l`: only endpoint values.
+///
+/// Needs the sines and cosines of θ1 = Ω s and θ2 = ν s at both ends (the lanes of a
+/// [`TrigCache`]) and the motion there.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct SlideStatistics {
+    /// Forcing r = p0 + c cos θ2 + d sin θ2, and 1/ν (0 without a harmonic).
+    p0: f64,
+    c: f64,
+    d: f64,
+    inv_nu: f64,
+    inv_omega2: f64,
+    omega2: f64,
+    /// ∫y² = `lin` (s1 - s0) + G(s1) - G(s0), G's coefficients of
+    /// [sin 2θ1, sin 2θ2], [cos 2θ1, cos 2θ2], [sin θ1, sin θ2], [cos θ1, cos θ2],
+    /// [sin(θ1-θ2), sin(θ1+θ2)], [cos(θ1-θ2), cos(θ1+θ2)].
+    lin: f64,
+    g_double_sin: [f64; 2],
+    g_double_cos: [f64; 2],
+    g_sin: [f64; 2],
+    g_cos: [f64; 2],
+    g_mixed_sin: [f64; 2],
+    g_mixed_cos: [f64; 2],
+    /// Friction power P = sign v (law · [y, g + Ÿ_s, F, 1]).
+    sign: f64,
+    law: [f64; 4],
+    gravity: f64,
+    force: f64,
+    /// l Ÿ_s = k - r.
+    k: f64,
+    inv_l: f64,
+}
+
+impl SlideStatistics {
+    /// The closed form for `seg` (None when it does not apply: the sinc form near resonance,
+    /// a time-dependent particular solution, l = 0). `acc` is the base acceleration and
+    /// `force` the external force in the segment's local time, `l` the mode's factor of
+    /// g + Ÿ_s in the forcing, `sign` the sliding direction.
+    pub(crate) fn new(
+        seg: &SlideSegment,
+        acc: &Signal,
+        force: &Signal,
+        l: f64,
+        law: &[f64; 4],
+        gravity: f64,
+        sign: f64,
+    ) -> Option<Self> {
+        let [a1, b1, cc, dd] = seg.direct?;
+        let constant = |s: &Signal| s.poly[1..].iter().all(|q| *q == 0.0);
+        let same_harmonic =
+            !acc.has_harmonic() || (seg.forcing.has_harmonic() && acc.omega == seg.forcing.omega);
+        if !(seg.constant_particular
+            && constant(&seg.forcing)
+            && constant(acc)
+            && constant(force)
+            && !force.has_harmonic()
+            && same_harmonic
+            && l != 0.0
+            && (1.0 / l).is_finite())
+        {
+            return None;
+        }
+        let q0 = seg.particular[0];
+        let w = seg.omega;
+        let harmonic = seg.forcing.has_harmonic();
+        let nu = seg.forcing.omega;
+        let (inv_nu, hc, hd) = if harmonic {
+            (1.0 / nu, cc, dd)
+        } else {
+            (0.0, 0.0, 0.0)
+        };
+        let (diff, sum) = if harmonic {
+            (1.0 / (w - nu), 1.0 / (w + nu))
+        } else {
+            (0.0, 0.0)
+        };
+        Some(Self {
+            p0: seg.forcing.poly[0],
+            c: if harmonic {
+                seg.forcing.cos_amplitude
+            } else {
+                0.0
+            },
+            d: if harmonic {
+                seg.forcing.sin_amplitude
+            } else {
+                0.0
+            },
+            inv_nu,
+            inv_omega2: 1.0 / seg.omega2,
+            omega2: seg.omega2,
+            lin: 0.5 * (a1 * a1 + b1 * b1) + 0.5 * (hc * hc + hd * hd) + q0 * q0,
+            g_double_sin: [
+                0.25 * (a1 * a1 - b1 * b1) / w,
+                0.25 * (hc * hc - hd * hd) * inv_nu,
+            ],
+            g_double_cos: [-0.5 * a1 * b1 / w, -0.5 * hc * hd * inv_nu],
+            g_sin: [2.0 * q0 * a1 / w, 2.0 * q0 * hc * inv_nu],
+            g_cos: [-2.0 * q0 * b1 / w, -2.0 * q0 * hd * inv_nu],
+            g_mixed_sin: [(a1 * hc + b1 * hd) * diff, (a1 * hc - b1 * hd) * sum],
+            g_mixed_cos: [-(b1 * hc - a1 * hd) * diff, -(a1 * hd + b1 * hc) * sum],
+            sign,
+            law: *law,
+            gravity,
+            force: force.poly[0],
+            k: seg.forcing.poly[0] + l * acc.poly[0],
+            inv_l: 1.0 / l,
+        })
+    }
+
+    /// G(s) of ∫y² from (sin, cos) of θ1, θ2 as lanes.
+    #[inline(always)]
+    fn antiderivative(&self, sn: F2, cs: F2) -> f64 {
+        let two = F2::splat(2.0);
+        let double_sin = two * sn * cs;
+        let double_cos = cs * cs - sn * sn;
+        // θ1 ∓ θ2 from the lanes: sin(θ1 ∓ θ2) = s1 c2 ∓ c1 s2, cos(θ1 ∓ θ2) = c1 c2 ± s1 s2.
+        let (s1, s2, c1, c2) = (sn.lo(), sn.hi(), cs.lo(), cs.hi());
+        let mixed_sin = F2::new(s1 * c2 - c1 * s2, s1 * c2 + c1 * s2);
+        let mixed_cos = F2::new(c1 * c2 + s1 * s2, c1 * c2 - s1 * s2);
+        let terms = F2::load(&self.g_double_sin) * double_sin
+            + F2::load(&self.g_double_cos) * double_cos
+            + F2::load(&self.g_sin) * sn
+            + F2::load(&self.g_cos) * cs
+            + F2::load(&self.g_mixed_sin) * mixed_sin
+            + F2::load(&self.g_mixed_cos) * mixed_cos;
+        terms.lo() + terms.hi()
+    }
+
+    /// (∫P, ∫y, ∫y²) over [s0, s1], from the sines and cosines `[sin θ1, sin θ2]`,
+    /// `[cos θ1, cos θ2]` and the motion (y, v) at both ends.
+    #[inline(always)]
+    pub(crate) fn increments(
+        &self,
+        span: (f64, f64),
+        trig: ((F2, F2), (F2, F2)),
+        start: (f64, f64),
+        end: (f64, f64),
+    ) -> (f64, f64, f64) {
+        let len = span.1 - span.0;
+        let ((sn0, cs0), (sn1, cs1)) = trig;
+        let ((y0, v0), (y1, v1)) = (start, end);
+        let (dy, dv) = (y1 - y0, v1 - v0);
+        // ∫r = p0 len + (c Δsin θ2 - d Δcos θ2)/ν.
+        let ds2 = sn1.hi() - sn0.hi();
+        let dc2 = cs1.hi() - cs0.hi();
+        let int_r = self.p0 * len + (self.c * ds2 - self.d * dc2) * self.inv_nu;
+        let int_y = (int_r - dv) * self.inv_omega2;
+        let int_y2 =
+            self.lin * len + (self.antiderivative(sn1, cs1) - self.antiderivative(sn0, cs0));
+        let half_dy2 = 0.5 * dy * (y1 + y0);
+        let half_dv2 = 0.5 * dv * (v1 + v0);
+        let int_v_acc = (self.k * dy - half_dv2 - self.omega2 * half_dy2) * self.inv_l;
+        let [c0, c1, c2, c3] = self.law;
+        let energy = self.sign
+            * (c0 * half_dy2
+                + c1 * (self.gravity * dy + int_v_acc)
+                + c2 * self.force * dy
+                + c3 * dy);
+        (energy, int_y, int_y2)
+    }
+}
+
+/// The lanes `[sin θ1, sin θ2]`, `[cos θ1, cos θ2]` of a segment's angles at `s`: from the
+/// cache when it holds `s`, else computed (the doubles [`SlideSegment::motion`] uses).
+pub(crate) fn angles_at(seg: &SlideSegment, cache: &TrigCache, s: f64) -> (F2, F2) {
+    if cache.valid && cache.s == s {
+        (F2::load(&cache.sin), F2::load(&cache.cos))
+    } else {
+        let (k1, k2) = seg.rates();
+        let ((s1, c1), (s2, c2)) = if seg.forcing.has_harmonic() {
+            sin_cos2(k1 * s, k2 * s)
+        } else {
+            (sin_cos(k1 * s), (0.0, 1.0))
+        };
+        (F2::new(s1, s2), F2::new(c1, c2))
+    }
+}
+
+/// The lanes of a [`TrigCache`] as they are now (for the grid path).
+pub(crate) fn cached_angles(cache: &TrigCache) -> (F2, F2) {
+    (F2::load(&cache.sin), F2::load(&cache.cos))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// ∫f over [a, b] by 6-point Gauss–Legendre on `n` panels (the reference quadrature).
+    fn gauss(f: impl Fn(f64) -> f64, a: f64, b: f64, n: usize) -> f64 {
+        const X: [f64; 3] = [
+            0.238_619_186_083_197,
+            0.661_209_386_466_265,
+            0.932_469_514_203_152,
+        ];
+        const W: [f64; 3] = [
+            0.467_913_934_572_691,
+            0.360_761_573_048_139,
+            0.171_324_492_379_170,
+        ];
+        let h = (b - a) / n as f64;
+        let mut sum = 0.0;
+        for k in 0..n {
+            let mid = a + (k as f64 + 0.5) * h;
+            for (x, w) in X.iter().zip(W) {
+                sum += w * (f(mid - 0.5 * h * x) + f(mid + 0.5 * h * x));
+            }
+        }
+        0.5 * h * sum
+    }
+
+    #[test]
+    fn closed_form_statistics_match_quadrature() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
+        let mut uniform = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut checked = 0;
+        for case in 0..200 {
+            let omega2 = 2000.0 + 20_000.0 * uniform();
+            let nu = if case % 5 == 0 {
+                0.0
+            } else {
+                10.0 + 200.0 * uniform()
+            };
+            let l = 0.5 + uniform();
+            let (acc_c, acc_d) = (30.0 * (uniform() - 0.5), 30.0 * (uniform() - 0.5));
+            let acc = Signal {
+                omega: nu,
+                cos_amplitude: if nu > 0.0 { acc_c } else { 0.0 },
+                sin_amplitude: if nu > 0.0 { acc_d } else { 0.0 },
+                poly: [2.0 * (uniform() - 0.5), 0.0, 0.0, 0.0],
+            };
+            let force = Signal::constant(1e3 * (uniform() - 0.5));
+            let (e, k0) = (1e-4, -9.0 + uniform());
+            // r = -l acc + e F + k0, as the simulator's mode forcing.
+            let mut r = Signal::combine(-l, &acc, e, &force);
+            r.poly[0] += k0;
+            let seg =
+                SlideSegment::new(omega2, r, 0.01 * (uniform() - 0.5), 0.2 * (uniform() - 0.5));
+            let sign = if uniform() < 0.5 { 1.0 } else { -1.0 };
+            let law = [
+                1e5 * uniform(),
+                50.0 * uniform(),
+                0.1 * uniform(),
+                10.0 * uniform(),
+            ];
+            let g = 9.81;
+            let Some(stats) = SlideStatistics::new(&seg, &acc, &force, l, &law, g, sign) else {
+                continue;
+            };
+            let (s0, s1) = (0.3 * uniform(), 0.3 * uniform() + 0.05 * uniform());
+            let (s0, s1) = (s0.min(s1), s0.max(s1) + 1e-3);
+            let angles = |s: f64| angles_at(&seg, &TrigCache::default(), s);
+            let m0 = seg.motion(s0);
+            let m1 = seg.motion(s1);
+            let (ep, iy, iy2) = stats.increments(
+                (s0, s1),
+                (angles(s0), angles(s1)),
+                (m0.y, m0.v),
+                (m1.y, m1.v),
+            );
+            let n = 400;
+            let power = |s: f64| {
+                let m = seg.motion(s);
+                let q = g + acc.value(s);
+                sign * m.v * crate::model::ModeCoefficients::eval(&law, m.y, q, force.poly[0])
+            };
+            let refs = [
+                gauss(power, s0, s1, n),
+                gauss(|s| seg.motion(s).y, s0, s1, n),
+                gauss(|s| seg.motion(s).y.powi(2), s0, s1, n),
+            ];
+            // Scales: the integrals of the absolute integrands.
+            let scales = [
+                gauss(|s| power(s).abs(), s0, s1, n),
+                gauss(|s| seg.motion(s).y.abs(), s0, s1, n),
+                refs[2],
+            ];
+            for ((got, want), scale) in [ep, iy, iy2].iter().zip(refs).zip(scales) {
+                assert!(
+                    (got - want).abs() <= 1e-11 * scale,
+                    "case {case}: {got:e} vs quadrature {want:e} (scale {scale:e})"
+                );
+            }
+            checked += 1;
+        }
+        assert!(checked > 150, "only {checked} cases in the direct form");
     }
 }

@@ -3,7 +3,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::events::{first_zero, sign_after, GuardJet};
-use super::exact::{DirectForm, Motion, SlideSegment};
+use super::exact::{
+    angles_at, cached_angles, DirectForm, Motion, SlideSegment, SlideStatistics, TrigCache,
+};
 use super::trig::sin_cos;
 use super::{
     Excitation, ExcitationSource, Horizon, InputTrajectory, Method, Mode, Signal, SolverState,
@@ -158,6 +160,8 @@ enum Active {
         force: Signal,
         /// Local time of the current state and, when known, the motion there.
         last: (f64, Option<Motion>),
+        /// The statistics in closed form, when they have one.
+        stats: Option<SlideStatistics>,
     },
     Stick {
         anchor: f64,
@@ -194,6 +198,11 @@ struct Grid {
     form: DirectForm,
     /// The rotation cache's step tolerance for a direct form (-1 otherwise: no rotation).
     tolerance: f64,
+    /// Statistics tracked: the slide's closed form (stuck: none needed), and the next
+    /// excitation-period boundary (absolute time; steps reaching it take the slow path).
+    track: bool,
+    stats: Option<SlideStatistics>,
+    period_end: f64,
 }
 
 impl Grid {
@@ -204,6 +213,9 @@ impl Grid {
         kind: GridKind::Stick,
         form: DirectForm::ZERO,
         tolerance: -1.0,
+        track: false,
+        stats: None,
+        period_end: f64::INFINITY,
     };
 
     /// Disarms (the rest is not read until armed again).
@@ -482,7 +494,7 @@ impl Simulator {
             };
             let piece = match self.options.method {
                 Method::Exact => match self.state.mode {
-                    Mode::Slide(dir) => self.slide_piece(dir, t_a, t_b - t_a),
+                    Mode::Slide(dir) => self.slide_piece(dir, t_a, t_b),
                     Mode::Stick => self.stick_piece(t_a, t_b - t_a),
                 },
                 Method::PaperRk4 => self.rk4_piece(t_a, t_b),
@@ -524,11 +536,20 @@ impl Simulator {
     fn grid_step(&mut self, t_end: f64) -> bool {
         let grid = &mut self.grid;
         let s_b = t_end - grid.anchor;
-        let covered = s_b <= grid.limit;
+        let covered = s_b <= grid.limit && t_end < grid.period_end;
         if !covered {
             return false;
         }
         if grid.kind != GridKind::Stick {
+            let stats = grid.stats;
+            let before = stats.map(|_| {
+                let start = (self.state.bolster_displacement, self.state.bolster_velocity);
+                (
+                    self.state.time - grid.anchor,
+                    cached_angles(&self.state.trig),
+                    start,
+                )
+            });
             // Only a direct form has a tolerance ≥ 0.
             let rotated = grid
                 .form
@@ -537,13 +558,29 @@ impl Simulator {
                 Some(state) => state,
                 None => self.grid_general(s_b),
             };
+            if let (Some(st), Some((s0, angles0, start))) = (stats, before) {
+                let angles1 = cached_angles(&self.state.trig);
+                let (e, iy, iy2) = st.increments((s0, s_b), (angles0, angles1), start, (y, v));
+                self.add_statistics(e, iy, iy2);
+            }
             self.grid.s = s_b;
             self.state.bolster_displacement = y;
             self.state.bolster_velocity = v;
             self.state.fresh_start = false;
+        } else if grid.track {
+            let (y, len) = (self.state.bolster_displacement, t_end - self.state.time);
+            self.add_statistics(0.0, y * len, y * y * len);
         }
         self.state.time = t_end;
         true
+    }
+
+    /// Adds a piece's friction energy, ∫Y_b and ∫Y_b².
+    #[inline(always)]
+    fn add_statistics(&mut self, energy: f64, int_y: f64, int_y2: f64) {
+        self.state.friction_energy += energy;
+        self.state.integral_displacement += int_y;
+        self.state.integral_displacement_squared += int_y2;
     }
 
     /// A grid step of a slide the rotation does not cover (a new step, the 128th rotation,
@@ -566,9 +603,10 @@ impl Simulator {
     /// state and a search has certified local times ahead.
     fn arm(&mut self) {
         self.grid.off();
-        if self.options.track_statistics || self.options.method != Method::Exact {
+        if self.options.method != Method::Exact {
             return;
         }
+        let track = self.options.track_statistics;
         let anchor = self.state.anchor.time;
         let s_a = self.state.time - anchor;
         let limit = match self.state.horizon {
@@ -600,6 +638,19 @@ impl Simulator {
         } else {
             -1.0
         };
+        let stats = match (kind, &self.active) {
+            (GridKind::Direct, Some(Active::Slide { stats, .. })) => *stats,
+            _ => None,
+        };
+        // With statistics a slide needs their closed form and the angles at the current state.
+        if track && kind != GridKind::Stick && !(stats.is_some() && self.state.trig.holds(s_a)) {
+            return;
+        }
+        let period_end = if track {
+            self.next_period_boundary().unwrap_or(f64::INFINITY)
+        } else {
+            f64::INFINITY
+        };
         self.grid = Grid {
             limit,
             anchor,
@@ -607,6 +658,9 @@ impl Simulator {
             kind,
             form,
             tolerance,
+            track,
+            stats: if track { stats } else { None },
+            period_end,
         };
     }
 
@@ -849,7 +903,8 @@ impl Simulator {
         g
     }
 
-    fn slide_piece(&mut self, dir: SlidingDirection, t_a: f64, h: f64) -> Piece {
+    fn slide_piece(&mut self, dir: SlidingDirection, t_a: f64, t_b: f64) -> Piece {
+        let h = t_b - t_a;
         let anchor = self.state.anchor;
         let cached = matches!(self.active, Some(Active::Slide { anchor: a, dir: d, .. }) if a == anchor.time && d == dir);
         if !cached {
@@ -857,6 +912,15 @@ impl Simulator {
             let (r, acc, force) = self.mode_forcing(dir, anchor.time);
             let seg = SlideSegment::new(m.f, r, anchor.displacement, anchor.velocity);
             let last = (0.0, Some(seg.initial_motion()));
+            let stats = SlideStatistics::new(
+                &seg,
+                &acc,
+                &force,
+                m.l,
+                &m.friction_power_per_speed,
+                self.params.gravity,
+                dir.sign(),
+            );
             self.active = Some(Active::Slide {
                 anchor: anchor.time,
                 dir,
@@ -864,6 +928,7 @@ impl Simulator {
                 acc,
                 force,
                 last,
+                stats,
             });
         }
         let s_a = t_a - anchor.time;
@@ -908,6 +973,7 @@ impl Simulator {
             acc,
             force,
             last,
+            stats,
             ..
         }) = &mut self.active
         else {
@@ -916,23 +982,50 @@ impl Simulator {
         if let Some(hz) = new_horizon {
             self.state.horizon = hz;
         }
-        if track {
+        // The piece ends at the zero or at t_b (in local time as the grid path computes it).
+        let s_end = if zero.is_some() {
+            s_a + end
+        } else {
+            t_b - anchor.time
+        };
+        let closed = if track { *stats } else { None };
+        if track && closed.is_none() {
             let caches = &mut self.state.quadrature_trig;
             let (e, iy, iy2) = slide_integrals(law, seg, acc, force, g, s_a, end, caches);
             self.state.friction_energy += e;
             self.state.integral_displacement += iy;
             self.state.integral_displacement_squared += iy2;
         }
+        let angles0 = closed.map(|_| angles_at(seg, &self.state.trig, s_a));
+        let velocity_zero = matches!(zero, Some((_, false)));
         let mo = if end == 0.0 {
             m_a
-        } else if matches!(zero, Some((_, false))) {
+        } else if velocity_zero {
             // A velocity zero: the mode switches and the rotation cache is reset, so the
             // event point is evaluated without it (the same doubles).
-            seg.motion(s_a + end)
+            seg.motion(s_end)
         } else {
-            seg.motion_cached(&mut self.state.trig, s_a + end)
+            seg.motion_cached(&mut self.state.trig, s_end)
         };
-        *last = (s_a + end, Some(mo));
+        if let (Some(st), Some(angles0)) = (closed, angles0) {
+            if end > 0.0 {
+                let angles1 = if velocity_zero {
+                    angles_at(seg, &TrigCache::default(), s_end)
+                } else {
+                    cached_angles(&self.state.trig)
+                };
+                let (e, iy, iy2) = st.increments(
+                    (s_a, s_end),
+                    (angles0, angles1),
+                    (m_a.y, m_a.v),
+                    (mo.y, mo.v),
+                );
+                self.state.friction_energy += e;
+                self.state.integral_displacement += iy;
+                self.state.integral_displacement_squared += iy2;
+            }
+        }
+        *last = (s_end, Some(mo));
         self.state.bolster_displacement = mo.y;
         self.state.fresh_start = fresh && end == 0.0;
         match zero {

@@ -160,8 +160,6 @@ enum Active {
         force: Signal,
         /// Local time of the current state and, when known, the motion there.
         last: (f64, Option<Motion>),
-        /// The statistics in closed form, when they have one.
-        stats: Option<SlideStatistics>,
     },
     Stick {
         anchor: f64,
@@ -180,6 +178,8 @@ enum GridKind {
     Direct,
     /// Sliding, the sinc form (near resonance).
     General,
+    /// Statistics tracked: the step's integrals too (`Grid::tracked` says stuck or direct).
+    Tracked,
 }
 
 /// The certified fast path of `advance_to`, armed after each slow call when the closed form
@@ -198,11 +198,9 @@ struct Grid {
     form: DirectForm,
     /// The rotation cache's step tolerance for a direct form (-1 otherwise: no rotation).
     tolerance: f64,
-    /// Statistics tracked: the slide's closed form (stuck: none needed), and the next
-    /// excitation-period boundary (absolute time; steps reaching it take the slow path).
-    track: bool,
-    stats: Option<SlideStatistics>,
-    period_end: f64,
+    /// With [`GridKind::Tracked`]: [`GridKind::Stick`] or [`GridKind::Direct`] (a slide then
+    /// has the statistics' closed form).
+    tracked: GridKind,
 }
 
 impl Grid {
@@ -213,9 +211,7 @@ impl Grid {
         kind: GridKind::Stick,
         form: DirectForm::ZERO,
         tolerance: -1.0,
-        track: false,
-        stats: None,
-        period_end: f64::INFINITY,
+        tracked: GridKind::Stick,
     };
 
     /// Disarms (the rest is not read until armed again).
@@ -241,6 +237,9 @@ pub struct Simulator {
     signals_memo: std::cell::Cell<Option<(f64, Signal, Signal)>>,
     /// The armed fast path.
     grid: Grid,
+    /// The closed-form statistics of the current slide, set with it (`None`: quadrature, or
+    /// statistics not tracked).
+    slide_stats: Option<SlideStatistics>,
 }
 
 impl Simulator {
@@ -291,6 +290,7 @@ impl Simulator {
             initial: (initial_displacement, initial_velocity),
             signals_memo: std::cell::Cell::new(None),
             grid: Grid::OFF,
+            slide_stats: None,
         };
         sim.decide_initial_mode();
         Ok(sim)
@@ -536,20 +536,15 @@ impl Simulator {
     fn grid_step(&mut self, t_end: f64) -> bool {
         let grid = &mut self.grid;
         let s_b = t_end - grid.anchor;
-        let covered = s_b <= grid.limit && t_end < grid.period_end;
+        let covered = s_b <= grid.limit;
         if !covered {
             return false;
         }
+        if grid.kind == GridKind::Tracked {
+            self.grid_step_with_statistics(s_b, t_end);
+            return true;
+        }
         if grid.kind != GridKind::Stick {
-            let stats = grid.stats;
-            let before = stats.map(|_| {
-                let start = (self.state.bolster_displacement, self.state.bolster_velocity);
-                (
-                    self.state.time - grid.anchor,
-                    cached_angles(&self.state.trig),
-                    start,
-                )
-            });
             // Only a direct form has a tolerance ≥ 0.
             let rotated = grid
                 .form
@@ -558,21 +553,49 @@ impl Simulator {
                 Some(state) => state,
                 None => self.grid_general(s_b),
             };
-            if let (Some(st), Some((s0, angles0, start))) = (stats, before) {
-                let angles1 = cached_angles(&self.state.trig);
-                let (e, iy, iy2) = st.increments((s0, s_b), (angles0, angles1), start, (y, v));
+            self.grid.s = s_b;
+            self.state.bolster_displacement = y;
+            self.state.bolster_velocity = v;
+            self.state.fresh_start = false;
+        }
+        self.state.time = t_end;
+        true
+    }
+
+    /// [`Simulator::grid_step`] with the statistics: the same evaluation, and the step's
+    /// closed-form integrals (a slide is armed with statistics only when it has them).
+    #[inline(never)]
+    fn grid_step_with_statistics(&mut self, s_b: f64, t_end: f64) {
+        let grid = &self.grid;
+        // Armed with statistics, a slide always has their closed form (see `arm`).
+        if grid.tracked != GridKind::Stick {
+            let s0 = self.state.time - grid.anchor;
+            let start = (self.state.bolster_displacement, self.state.bolster_velocity);
+            let angles0 = cached_angles(&self.state.trig);
+            let rotated = grid
+                .form
+                .rotated_state(&mut self.state.trig, s_b, grid.tolerance);
+            let (y, v) = match rotated {
+                Some(state) => state,
+                None => self.grid_general(s_b),
+            };
+            let angles1 = cached_angles(&self.state.trig);
+            let increments = self
+                .slide_stats
+                .as_ref()
+                .map(|stats| stats.increments((s0, s_b), (angles0, angles1), start, (y, v)));
+            if let Some((e, iy, iy2)) = increments {
                 self.add_statistics(e, iy, iy2);
             }
             self.grid.s = s_b;
             self.state.bolster_displacement = y;
             self.state.bolster_velocity = v;
             self.state.fresh_start = false;
-        } else if grid.track {
+        } else {
             let (y, len) = (self.state.bolster_displacement, t_end - self.state.time);
             self.add_statistics(0.0, y * len, y * y * len);
         }
         self.state.time = t_end;
-        true
     }
 
     /// Adds a piece's friction energy, ∫Y_b and ∫Y_b².
@@ -592,7 +615,7 @@ impl Simulator {
             // Never armed without the slide cached.
             _ => (self.state.bolster_displacement, self.state.bolster_velocity),
         };
-        if self.grid.kind == GridKind::Direct {
+        if self.grid.kind == GridKind::Direct || self.grid.tracked == GridKind::Direct {
             // The evaluation may have cached a new step.
             self.grid.tolerance = self.state.trig.step_tolerance();
         }
@@ -638,29 +661,25 @@ impl Simulator {
         } else {
             -1.0
         };
-        let stats = match (kind, &self.active) {
-            (GridKind::Direct, Some(Active::Slide { stats, .. })) => *stats,
-            _ => None,
-        };
         // With statistics a slide needs their closed form and the angles at the current state.
-        if track && kind != GridKind::Stick && !(stats.is_some() && self.state.trig.holds(s_a)) {
+        let closed = kind == GridKind::Direct && self.slide_stats.is_some();
+        if track && kind != GridKind::Stick && !(closed && self.state.trig.holds(s_a)) {
             return;
         }
-        let period_end = if track {
-            self.next_period_boundary().unwrap_or(f64::INFINITY)
-        } else {
-            f64::INFINITY
+        // Steps reaching the next excitation-period boundary take the slow path: a local time
+        // below the rounded boundary means an absolute time below it (rounding is monotone).
+        let limit = match self.next_period_boundary() {
+            Some(boundary) if track => limit.min((boundary - anchor).next_down()),
+            _ => limit,
         };
         self.grid = Grid {
             limit,
             anchor,
             s: f64::NEG_INFINITY,
-            kind,
+            kind: if track { GridKind::Tracked } else { kind },
             form,
             tolerance,
-            track,
-            stats: if track { stats } else { None },
-            period_end,
+            tracked: kind,
         };
     }
 
@@ -912,15 +931,20 @@ impl Simulator {
             let (r, acc, force) = self.mode_forcing(dir, anchor.time);
             let seg = SlideSegment::new(m.f, r, anchor.displacement, anchor.velocity);
             let last = (0.0, Some(seg.initial_motion()));
-            let stats = SlideStatistics::new(
-                &seg,
-                &acc,
-                &force,
-                m.l,
-                &m.friction_power_per_speed,
-                self.params.gravity,
-                dir.sign(),
-            );
+            // (`set_options` drops the segment, so this follows the option.)
+            let stats = if self.options.track_statistics {
+                SlideStatistics::new(
+                    &seg,
+                    &acc,
+                    &force,
+                    m.l,
+                    &m.friction_power_per_speed,
+                    self.params.gravity,
+                    dir.sign(),
+                )
+            } else {
+                None
+            };
             self.active = Some(Active::Slide {
                 anchor: anchor.time,
                 dir,
@@ -928,8 +952,8 @@ impl Simulator {
                 acc,
                 force,
                 last,
-                stats,
             });
+            self.slide_stats = stats;
         }
         let s_a = t_a - anchor.time;
         let fresh = self.state.fresh_start;
@@ -973,7 +997,6 @@ impl Simulator {
             acc,
             force,
             last,
-            stats,
             ..
         }) = &mut self.active
         else {
@@ -988,7 +1011,11 @@ impl Simulator {
         } else {
             t_b - anchor.time
         };
-        let closed = if track { *stats } else { None };
+        let closed = if track {
+            self.slide_stats.as_ref()
+        } else {
+            None
+        };
         if track && closed.is_none() {
             let caches = &mut self.state.quadrature_trig;
             let (e, iy, iy2) = slide_integrals(law, seg, acc, force, g, s_a, end, caches);

@@ -105,6 +105,13 @@ fn main() {
         println!("{n} runs, {events} events");
         return;
     }
+    // `SOLVER_BENCH_MEDIAN=N`: only the exact solver's median over N runs [ms], one number
+    // (for pairing with the Python references in scripts/bench_reference.py).
+    if let Ok(n) = std::env::var("SOLVER_BENCH_MEDIAN") {
+        let n: usize = n.parse().unwrap_or(51).max(1);
+        println!("{:.6}", median_ms(n, exact).1);
+        return;
+    }
     // `SOLVER_BENCH_DUMP=file`: write the grid values and events of the exact run (and the
     // statistics of the FMU's setting) as exact bit patterns, for comparing two builds.
     if let Ok(path) = std::env::var("SOLVER_BENCH_DUMP") {

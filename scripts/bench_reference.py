@@ -8,13 +8,16 @@
 
 Both use the paper's band rule (eqs 20-21) and the coefficients f, h, l the FMU reports for the
 parameters (so all three integrate the same ODE); both are compared with the FMU's own grid
-values (fmpy, 1 ms steps). `--native-ms X` adds the speed ratios to the native median X.
+values (fmpy, 1 ms steps). `--native BENCH` (the `cargo bench --bench solver` binary) times the
+native solver in turn with each reference run (its median over 51 runs each time), so that the
+speed ratios are taken pair by pair and hold when the machine's speed drifts.
 """
 
 import argparse
 import math
 import os
 import statistics
+import subprocess
 import time
 
 import fmpy
@@ -222,20 +225,31 @@ def fmu_values():
     return values
 
 
-def timed(fun, runs):
-    walls = []
+def native_ms(bench):
+    """The native solver's median [ms] over 51 runs (one call of the bench binary)."""
+    out = subprocess.run([bench], env={**os.environ, "SOLVER_BENCH_MEDIAN": "51"},
+                         capture_output=True, text=True, check=True).stdout
+    return float(out.strip().splitlines()[-1])
+
+
+def timed(fun, runs, bench=None):
+    """Median wall time [s] of `runs` calls, the last result, and (with `bench`) the median of
+    the ratios to the native median measured right after each call."""
+    walls, ratios = [], []
     result = None
     for _ in range(runs):
         t0 = time.perf_counter()
         result = fun()
         walls.append(time.perf_counter() - t0)
-    return statistics.median(walls), result
+        if bench:
+            ratios.append(walls[-1] * 1e3 / native_ms(bench))
+    return statistics.median(walls), result, (statistics.median(ratios) if ratios else None)
 
 
 def main():
     global FMU
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--native-ms", type=float, help="the native solver's median [ms], for the ratios")
+    ap.add_argument("--native", help="the native solver bench binary, for paired speed ratios")
     ap.add_argument("--runs", type=int, default=11, help="runs of the piecewise-exact reference")
     ap.add_argument("--fmu", default=FMU, help="the FrictionWedge FMU (default: the built one)")
     args = ap.parse_args()
@@ -243,16 +257,17 @@ def main():
 
     case = Case(fmu_values())
     t_fmu, y_fmu = fmu_grid()
-    pw_s, (t_pw, y_pw) = timed(lambda: piecewise_exact(case), args.runs)
-    ls_s, (t_ls, y_ls) = timed(lambda: lsoda(case), 3)
+    pw_s, (t_pw, y_pw), pw_ratio = timed(lambda: piecewise_exact(case), args.runs, args.native)
+    ls_s, (t_ls, y_ls), ls_ratio = timed(lambda: lsoda(case), 3, args.native)
     scale = np.max(np.abs(y_fmu))
-    for name, s, t_ref, y_ref in (("piecewise-exact NumPy/SciPy", pw_s, t_pw, y_pw),
-                                  ("scipy LSODA with events (rtol 1e-12)", ls_s, t_ls, y_ls)):
+    for name, s, t_ref, y_ref, ratio in (
+            ("piecewise-exact NumPy/SciPy", pw_s, t_pw, y_pw, pw_ratio),
+            ("scipy LSODA with events (rtol 1e-12)", ls_s, t_ls, y_ls, ls_ratio)):
         assert np.allclose(t_ref, t_fmu, rtol=0, atol=1e-12), "grids differ"
         err = np.max(np.abs(y_ref - y_fmu))
         line = f"{name}: median {s*1e3:.1f} ms, max |Y_b - Y_b(FMU)| = {err:.2e} m ({err/scale:.1e} of max |Y_b|)"
-        if args.native_ms:
-            line += f"; the native solver is {s*1e3/args.native_ms:.0f}x faster"
+        if ratio:
+            line += f"; the native solver is {ratio:.0f}x faster (median of paired ratios)"
         print(line)
 
 

@@ -309,13 +309,7 @@ mod tests {
     fn sums_of_two_sinusoids_match_a_dense_scan() {
         // Guards like the sliding velocity: v(s) = A sin(Ωs + φ) + B sin(νs + ψ) + c, started
         // where v > 0, with the exact derivative bounds |v''| ≤ AΩ² + Bν², |v'''| ≤ AΩ³ + Bν³.
-        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
-        let mut uniform = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut uniform = crate::solver::test_uniform(0x2545_f491_4f6c_dd1d_u64);
         let mut found = 0;
         for _ in 0..400 {
             let (a, b) = (0.1 + uniform(), uniform());

@@ -818,13 +818,7 @@ mod tests {
 
     #[test]
     fn closed_form_statistics_match_quadrature() {
-        let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
-        let mut uniform = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut uniform = crate::solver::test_uniform(0x9e37_79b9_7f4a_7c15_u64);
         let mut checked = 0;
         for case in 0..200 {
             let omega2 = 2000.0 + 20_000.0 * uniform();

@@ -16,3 +16,14 @@ pub use mode::{Method, Mode, StickRule};
 pub use signal::{Jet, Signal};
 pub use simulator::{Advance, Event, EventKind, Outputs, Simulator, SolverOptions};
 pub use state::{Anchor, Excitation, ExcitationSource, Horizon, InputTrajectory, SolverState};
+
+/// A reproducible uniform generator on [0, 1) for the unit tests (xorshift64).
+#[cfg(test)]
+fn test_uniform(mut seed: u64) -> impl FnMut() -> f64 {
+    move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    }
+}

@@ -545,21 +545,29 @@ impl Simulator {
             return true;
         }
         if grid.kind != GridKind::Stick {
-            // Only a direct form has a tolerance ≥ 0.
-            let rotated = grid
-                .form
-                .rotated_state(&mut self.state.trig, s_b, grid.tolerance);
-            let (y, v) = match rotated {
-                Some(state) => state,
-                None => self.grid_general(s_b),
-            };
-            self.grid.s = s_b;
-            self.state.bolster_displacement = y;
-            self.state.bolster_velocity = v;
-            self.state.fresh_start = false;
+            self.grid_slide_to(s_b);
         }
         self.state.time = t_end;
         true
+    }
+
+    /// The slide's state at local time `s_b` on the grid path (by rotation, else off it), set.
+    #[inline(always)]
+    fn grid_slide_to(&mut self, s_b: f64) -> (f64, f64) {
+        let grid = &self.grid;
+        // Only a direct form has a tolerance ≥ 0.
+        let rotated = grid
+            .form
+            .rotated_state(&mut self.state.trig, s_b, grid.tolerance);
+        let (y, v) = match rotated {
+            Some(state) => state,
+            None => self.grid_general(s_b),
+        };
+        self.grid.s = s_b;
+        self.state.bolster_displacement = y;
+        self.state.bolster_velocity = v;
+        self.state.fresh_start = false;
+        (y, v)
     }
 
     /// [`Simulator::grid_step`] with the statistics: the same evaluation, and the step's
@@ -572,25 +580,15 @@ impl Simulator {
             let s0 = self.state.time - grid.anchor;
             let start = (self.state.bolster_displacement, self.state.bolster_velocity);
             let angles0 = cached_angles(&self.state.trig);
-            let rotated = grid
-                .form
-                .rotated_state(&mut self.state.trig, s_b, grid.tolerance);
-            let (y, v) = match rotated {
-                Some(state) => state,
-                None => self.grid_general(s_b),
-            };
+            let end = self.grid_slide_to(s_b);
             let angles1 = cached_angles(&self.state.trig);
             let increments = self
                 .slide_stats
                 .as_ref()
-                .map(|stats| stats.increments((s0, s_b), (angles0, angles1), start, (y, v)));
+                .map(|stats| stats.increments((s0, s_b), (angles0, angles1), start, end));
             if let Some((e, iy, iy2)) = increments {
                 self.add_statistics(e, iy, iy2);
             }
-            self.grid.s = s_b;
-            self.state.bolster_displacement = y;
-            self.state.bolster_velocity = v;
-            self.state.fresh_start = false;
         } else {
             let (y, len) = (self.state.bolster_displacement, t_end - self.state.time);
             self.add_statistics(0.0, y * len, y * y * len);

@@ -216,13 +216,10 @@ def fmu_grid():
 
 
 def fmu_values():
-    md = fmpy.read_model_description(FMU)
     wanted = ["natural_frequency", "gravity", "excitation_amplitude", "excitation_frequency"]
     wanted += [f"coefficient_{c}_{d}" for c in "fhl" for d in ("up", "down")]
     res = fmpy.simulate_fmu(FMU, stop_time=DT, output_interval=DT, output=wanted)
-    values = {n: float(res[n][-1]) for n in wanted}
-    assert md.modelName, "no model description"
-    return values
+    return {n: float(res[n][-1]) for n in wanted}
 
 
 def native_ms(bench):

@@ -66,26 +66,26 @@ fn safe_step(j: GuardJet, m2: f64, m3: f64) -> f64 {
     dq.max(dc)
 }
 
-/// First positive root of `g + g1 δ + c δ²/2` (g ≥ 0), +∞ when there is none.
-#[inline]
+/// First positive root of `g + g1 δ + c δ²/2` (g ≥ 0), +∞ when there is none, 0 when the
+/// quadratic falls at once (g = g1 = 0 > c) or the jet is not finite. One division and no
+/// branch on the data: the cases are selects (the search's rounds are a latency chain).
+#[inline(always)]
 fn quadratic_root(g: f64, g1: f64, c: f64) -> f64 {
-    if c < 0.0 {
-        let root = (g1 * g1 - 2.0 * c * g).sqrt();
-        if g1 <= 0.0 {
-            // g = g1 = 0 gives 0/0: the quadratic is negative at once, its root is 0.
-            (2.0 * g / (root - g1)).max(0.0)
-        } else {
-            (g1 + root) / -c
-        }
-    } else if g1 < 0.0 {
-        let disc = g1 * g1 - 2.0 * c * g;
-        if disc < 0.0 {
-            f64::INFINITY
-        } else {
-            2.0 * g / (disc.sqrt() - g1)
-        }
-    } else {
+    let disc = g1 * g1 - 2.0 * c * g;
+    let sq = disc.max(0.0).sqrt();
+    // Each form free of cancellation: 2g/(√disc - g1) when g1 ≤ 0, (g1 + √disc)/(-c) else.
+    let falling = g1 <= 0.0;
+    let num = if falling { 2.0 * g } else { g1 + sq };
+    let den = if falling { sq - g1 } else { -c };
+    let r = num / den;
+    let none = disc < 0.0 || (c >= 0.0 && g1 >= 0.0);
+    if none {
         f64::INFINITY
+    } else if r >= 0.0 {
+        r
+    } else {
+        // 0/0 (g = g1 = 0 > c) or NaN: no step is certified.
+        0.0
     }
 }
 
@@ -105,36 +105,15 @@ fn local_step(j: GuardJet, m2: f64, m3: f64, d: f64) -> f64 {
     }
 }
 
-/// [`quadratic_root`] with one division and no branch on the data (the cases are selects):
-/// the first positive root of `g + g1 δ + c δ²/2` for g > 0, +∞ when there is none.
-#[inline(always)]
-fn first_root(g: f64, g1: f64, c: f64) -> f64 {
-    let disc = g1 * g1 - 2.0 * c * g;
-    let sq = disc.max(0.0).sqrt();
-    let falling = g1 <= 0.0;
-    let num = if falling { 2.0 * g } else { g1 + sq };
-    let den = if falling { sq - g1 } else { -c };
-    let r = num / den;
-    let none = disc < 0.0 || (!falling && c >= 0.0);
-    if none {
-        f64::INFINITY
-    } else if r >= 0.0 {
-        r
-    } else {
-        // NaN (a non-finite jet): no step is certified.
-        0.0
-    }
-}
-
 /// The certified step from a point where g > 0, from two bounds computed side by side: the
 /// global curvature bound (`g'' ≥ -M2`) and the local one over a window Δ (`g'' ≥ g2 - M3 Δ/3`
 /// in the Taylor remainder), Δ a little beyond the Newton step when g falls, else `hint`.
 #[inline(always)]
 fn fast_step(j: GuardJet, m2: f64, m3: f64, hint: f64) -> f64 {
     let [g, g1, g2] = j;
-    let global = first_root(g, g1, -m2);
+    let global = quadratic_root(g, g1, -m2);
     let window = if g1 < 0.0 { 1.25 * (g / -g1) } else { hint };
-    let local = first_root(g, g1, (g2 - m3 * window / 3.0).max(-m2)).min(window);
+    let local = quadratic_root(g, g1, (g2 - m3 * window / 3.0).max(-m2)).min(window);
     global.max(local)
 }
 
@@ -279,8 +258,12 @@ mod tests {
     fn a_flat_start_curving_down_has_no_step() {
         // g = g1 = 0 with c < 0 used to give 0/0.
         assert_eq!(quadratic_root(0.0, 0.0, -1.0), 0.0);
-        assert_eq!(first_root(1.0, 0.0, 0.0), f64::INFINITY);
-        assert_eq!(first_root(1.0, f64::NAN, -1.0), 0.0);
+        assert_eq!(quadratic_root(0.0, 0.0, 1.0), f64::INFINITY);
+        assert_eq!(quadratic_root(1.0, 0.0, 0.0), f64::INFINITY);
+        assert_eq!(quadratic_root(1.0, f64::NAN, -1.0), 0.0);
+        // Both roots positive: the first.
+        assert_eq!(quadratic_root(2.0, -3.0, 2.0), 1.0);
+        assert_eq!(quadratic_root(0.0, 1.0, -2.0), 1.0);
     }
 
     /// First zero of `g` on [0, h] by dense sampling and bisection (the reference).

@@ -340,14 +340,20 @@ impl SlideSegment {
         }
     }
 
-    /// Full motion jet at `s` (acceleration and higher from the equation of motion).
-    pub fn motion(&self, s: f64) -> Motion {
+    /// (sin, cos) of the angles θ1 = k1 s, θ2 = k2 s (θ2 fixed at 0 without a harmonic).
+    #[inline]
+    fn angles(&self, s: f64) -> ((f64, f64), (f64, f64)) {
         let (k1, k2) = self.rates();
-        let (t1, t2) = if self.forcing.has_harmonic() {
+        if self.forcing.has_harmonic() {
             sin_cos2(k1 * s, k2 * s)
         } else {
             (sin_cos(k1 * s), (0.0, 1.0))
-        };
+        }
+    }
+
+    /// Full motion jet at `s` (acceleration and higher from the equation of motion).
+    pub fn motion(&self, s: f64) -> Motion {
+        let (t1, t2) = self.angles(s);
         self.motion_trig(s, t1, t2)
     }
 
@@ -410,7 +416,9 @@ impl SlideSegment {
 
     /// The full jet at the cache's last point `s`, without trigonometry.
     pub fn motion_from_cache(&self, cache: &TrigCache, s: f64) -> Option<Motion> {
-        (cache.valid && cache.s == s).then(|| self.motion_trig(s, cache.angle(0), cache.angle(1)))
+        cache
+            .holds(s)
+            .then(|| self.motion_trig(s, cache.angle(0), cache.angle(1)))
     }
 
     fn advance_trig(&self, cache: &mut TrigCache, s: f64) -> ((f64, f64), (f64, f64)) {
@@ -418,20 +426,12 @@ impl SlideSegment {
         if let Some(t) = cache.rotate(s, k1, k2) {
             return t;
         }
-        let harmonic = self.forcing.has_harmonic();
         let step = s - cache.s;
         let same_step = cache.same_step(step);
-        let (t1, t2) = if harmonic {
-            sin_cos2(k1 * s, k2 * s)
-        } else {
-            (sin_cos(k1 * s), (0.0, 1.0))
-        };
+        let (t1, t2) = self.angles(s);
         if cache.valid && step > 0.0 && !same_step {
-            let (r1, r2) = if harmonic {
-                sin_cos2(k1 * step, k2 * step)
-            } else {
-                (sin_cos(k1 * step), (0.0, 1.0))
-            };
+            // The rotation by the step: the angles of the step itself.
+            let (r1, r2) = self.angles(step);
             cache.step_sin = [r1.0, r2.0];
             cache.step_cos = [r1.1, r2.1];
             cache.step = step;
@@ -771,15 +771,10 @@ impl SlideStatistics {
 /// The lanes `[sin θ1, sin θ2]`, `[cos θ1, cos θ2]` of a segment's angles at `s`: from the
 /// cache when it holds `s`, else computed (the doubles [`SlideSegment::motion`] uses).
 pub(crate) fn angles_at(seg: &SlideSegment, cache: &TrigCache, s: f64) -> (F2, F2) {
-    if cache.valid && cache.s == s {
-        (F2::load(&cache.sin), F2::load(&cache.cos))
+    if cache.holds(s) {
+        cached_angles(cache)
     } else {
-        let (k1, k2) = seg.rates();
-        let ((s1, c1), (s2, c2)) = if seg.forcing.has_harmonic() {
-            sin_cos2(k1 * s, k2 * s)
-        } else {
-            (sin_cos(k1 * s), (0.0, 1.0))
-        };
+        let ((s1, c1), (s2, c2)) = seg.angles(s);
         (F2::new(s1, s2), F2::new(c1, c2))
     }
 }

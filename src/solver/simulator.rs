@@ -1014,13 +1014,10 @@ impl Simulator {
         } else {
             None
         };
-        if track && closed.is_none() {
+        let quadrature = (track && closed.is_none()).then(|| {
             let caches = &mut self.state.quadrature_trig;
-            let (e, iy, iy2) = slide_integrals(law, seg, acc, force, g, s_a, end, caches);
-            self.state.friction_energy += e;
-            self.state.integral_displacement += iy;
-            self.state.integral_displacement_squared += iy2;
-        }
+            slide_integrals(law, seg, acc, force, g, s_a, end, caches)
+        });
         let angles0 = closed.map(|_| angles_at(seg, &self.state.trig, s_a));
         let velocity_zero = matches!(zero, Some((_, false)));
         let mo = if end == 0.0 {
@@ -1032,25 +1029,22 @@ impl Simulator {
         } else {
             seg.motion_cached(&mut self.state.trig, s_end)
         };
-        if let (Some(st), Some(angles0)) = (closed, angles0) {
-            if end > 0.0 {
+        let closed_form = match (closed, angles0) {
+            (Some(st), Some(angles0)) if end > 0.0 => {
                 let angles1 = if velocity_zero {
                     angles_at(seg, &TrigCache::default(), s_end)
                 } else {
                     cached_angles(&self.state.trig)
                 };
-                let (e, iy, iy2) = st.increments(
-                    (s_a, s_end),
-                    (angles0, angles1),
-                    (m_a.y, m_a.v),
-                    (mo.y, mo.v),
-                );
-                self.state.friction_energy += e;
-                self.state.integral_displacement += iy;
-                self.state.integral_displacement_squared += iy2;
+                let ends = ((m_a.y, m_a.v), (mo.y, mo.v));
+                Some(st.increments((s_a, s_end), (angles0, angles1), ends.0, ends.1))
             }
-        }
+            _ => None,
+        };
         *last = (s_end, Some(mo));
+        if let Some((e, iy, iy2)) = quadrature.or(closed_form) {
+            self.add_statistics(e, iy, iy2);
+        }
         self.state.bolster_displacement = mo.y;
         self.state.fresh_start = fresh && end == 0.0;
         match zero {

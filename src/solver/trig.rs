@@ -35,7 +35,8 @@ const LIMIT: f64 = 1e5;
 #[inline]
 pub fn sin_cos(x: f64) -> (f64, f64) {
     if x.abs() <= LIMIT {
-        reduced(x)
+        let (s, c) = reduced2(F2::splat(x));
+        (s.lo(), c.lo())
     } else {
         x.sin_cos()
     }
@@ -53,12 +54,13 @@ pub fn sin_cos2(x0: f64, x1: f64) -> ((f64, f64), (f64, f64)) {
     }
 }
 
-/// [`reduced`] lane by lane.
+/// Reduction, kernels and quadrant, lane by lane (each lane the scalar IEEE operations).
 #[inline(always)]
 fn reduced2(x: F2) -> (F2, F2) {
     let c = F2::splat;
     let shifted = x * c(FRAC_2_PI) + c(SHIFTER);
     let k = shifted - c(SHIFTER);
+    // x - k·P1 is exact (Sterbenz); the later parts are exact products.
     let r = ((x - k * c(P1)) - k * c(P2)) - k * c(P3) - k * c(P3T);
     let z = r * r;
     let v = z * r;
@@ -79,31 +81,6 @@ fn reduced2(x: F2) -> (F2, F2) {
 
 /// k = x·2/π rounded to nearest by adding and subtracting 1.5·2^52 (exact for |x·2/π| < 2^51).
 const SHIFTER: f64 = 6_755_399_441_055_744.0;
-
-#[inline(always)]
-fn reduced(x: f64) -> (f64, f64) {
-    let k = (x * FRAC_2_PI + SHIFTER) - SHIFTER;
-    // x - k·P1 is exact (Sterbenz); the later parts are exact products.
-    let r = ((x - k * P1) - k * P2) - k * P3 - k * P3T;
-    let z = r * r;
-    let v = z * r;
-    let z2 = z * z;
-    let sr = (S2 + z * S3) + z2 * ((S4 + z * S5) + z2 * S6);
-    let s = r + v * (S1 + z * sr);
-    let cr = z2 * ((C1 + z * C2) + z2 * ((C3 + z * C4) + z2 * (C5 + z * C6)));
-    let hz = 0.5 * z;
-    let w = 1.0 - hz;
-    let c = w + (((1.0 - w) - hz) + cr);
-    // Quadrant n = k mod 4: (s, c), (c, -s), (-s, -c), (-c, s).
-    let n = k as i64 as u64;
-    let (sn, cs) = if n & 1 == 0 { (s, c) } else { (c, s) };
-    let sin_sign = (n & 2) << 62;
-    let cos_sign = (n.wrapping_add(1) & 2) << 62;
-    (
-        f64::from_bits(sn.to_bits() ^ sin_sign),
-        f64::from_bits(cs.to_bits() ^ cos_sign),
-    )
-}
 
 #[cfg(test)]
 mod tests {

@@ -4,12 +4,15 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::model::limits;
 use crate::model::{HarmonicBalance, Parameters};
 use crate::solver::{
     Advance, Event, Excitation, ExcitationSource, InputTrajectory, Method, Mode, Outputs, Signal,
     Simulator, SolverOptions, SolverState, StickRule,
 };
-use fmi2_slave::checks::{finite_input, input_derivative, restore_model_state, save_model_state};
+use fmi2_slave::checks::{
+    bounded_input, bounded_input_derivative, restore_model_state, save_model_state,
+};
 use fmi2_slave::variables::{
     calculated, in_degrees, output, param, ranged, unit, var, Causality as C, Kind, ModelInfo,
     Unit, Variability as V, Variable, METRE, RADIAN,
@@ -210,6 +213,15 @@ struct SavedModel {
     contact_loss_episode: bool,
 }
 
+/// The largest |value| of each input (side-frame displacement, velocity, acceleration, external
+/// force) and its unit; the `k`-th derivative's bound is the value's times ω_max^k.
+const INPUT_BOUNDS: [(f64, &str); 4] = [
+    (limits::MAX_LENGTH, "m"),
+    (limits::MAX_VELOCITY, "m/s"),
+    (limits::MAX_ACCELERATION, "m/s2"),
+    (limits::MAX_FORCE, "N"),
+];
+
 fn input_index(r: u32) -> Option<usize> {
     match r {
         vr::SIDE_FRAME_DISPLACEMENT => Some(0),
@@ -265,11 +277,26 @@ impl Settings {
     }
 
     fn simulator(&self) -> Result<Simulator, String> {
-        if !self.static_load.is_finite() {
-            return Err(format!(
-                "bolster_static_load = {} is invalid: must be finite",
-                self.static_load
-            ));
+        limits::magnitude(
+            "bolster_static_load",
+            self.static_load,
+            limits::MAX_FORCE,
+            "N",
+        )
+        .map_err(|e| e.message)?;
+        for (k, (name, bound)) in ["side_frame_displacement", "side_frame_velocity"]
+            .iter()
+            .chain(&["side_frame_acceleration", "bolster_external_force"])
+            .zip(INPUT_BOUNDS)
+            .enumerate()
+        {
+            // Inputs are checked when set; a restored state is checked here too.
+            limits::magnitude(name, self.inputs[k], bound.0, bound.1).map_err(|e| e.message)?;
+            for (j, d) in self.input_derivatives[k].iter().enumerate() {
+                let b = bound.0 * limits::ANGULAR_FREQUENCY.1.powi(j as i32 + 1);
+                limits::magnitude(name, *d, b, "")
+                    .map_err(|e| format!("the derivative of order {} of {}", j + 1, e.message))?;
+            }
         }
         let mut sim = Simulator::new(
             self.params,
@@ -483,7 +510,8 @@ impl SlaveModel for FrictionWedge {
 
     fn set_real(&mut self, r: u32, v: f64) -> Result<(), String> {
         if let Some(k) = input_index(r) {
-            self.settings.inputs[k] = finite_input(v)?;
+            let (bound, unit) = INPUT_BOUNDS[k];
+            self.settings.inputs[k] = bounded_input(v, bound, unit)?;
             if let Some(sim) = &mut self.sim {
                 let t = sim.state().time;
                 sim.set_inputs(self.settings.trajectory(t));
@@ -535,7 +563,9 @@ impl SlaveModel for FrictionWedge {
 
     fn set_real_input_derivative(&mut self, r: u32, order: i32, v: f64) -> Result<(), String> {
         let k = input_index(r).ok_or_else(|| format!("value reference {r} is not an input"))?;
-        let (slot, v) = input_derivative(order, 3, v)?;
+        let bound =
+            |order: usize| INPUT_BOUNDS[k].0 * limits::ANGULAR_FREQUENCY.1.powi(order as i32);
+        let (slot, v) = bounded_input_derivative(order, 3, v, bound)?;
         self.settings.input_derivatives[k][slot] = v;
         Ok(())
     }
@@ -635,7 +665,6 @@ impl SlaveModel for FrictionWedge {
         let mut opts = *sim.options();
         opts.stop_at_contact_loss = discard || !self.contact_loss_episode;
         sim.set_options(opts);
-        let saved = *sim.state();
         let mut warned = false;
         let events_on = log.enabled(LogCategory::Events);
         let mut on_event = |e: &Event| {
@@ -645,12 +674,8 @@ impl SlaveModel for FrictionWedge {
         };
         loop {
             match sim.advance_to(t_end, &mut on_event) {
-                Err(e) => {
-                    // Leave the instance as it was before the step.
-                    sim.set_state(saved).map_err(|e| e.message)?;
-                    sim.set_options(opts);
-                    return Err(e.message);
-                }
+                // The generic layer restores the instance as it was before the step.
+                Err(e) => return Err(e.message),
                 Ok(Advance::Completed) => break,
                 Ok(Advance::ContactLost { time }) if discard => {
                     self.outputs = sim.outputs();
@@ -695,6 +720,49 @@ impl SlaveModel for FrictionWedge {
         } else {
             StepOutcome::Completed
         })
+    }
+
+    fn check_outputs(&self) -> Result<(), String> {
+        if self.sim.is_none() {
+            return Ok(());
+        }
+        let o = &self.outputs;
+        let reals = [
+            o.bolster_displacement,
+            o.bolster_velocity,
+            o.bolster_acceleration,
+            o.excitation_displacement,
+            o.excitation_velocity,
+            o.excitation_acceleration,
+            o.wedge_vertical_displacement,
+            o.wedge_horizontal_displacement,
+            o.forces.normal_side_frame,
+            o.forces.friction_side_frame,
+            o.forces.normal_bolster,
+            o.forces.friction_bolster,
+            o.force_on_side_frame,
+            o.friction_energy,
+            o.isolation_rate,
+            o.isolation_rate_with_offset,
+        ];
+        // The absolute outputs are sums of these: finite when their sums are.
+        let sums = (o.excitation_displacement + o.bolster_displacement)
+            + (o.excitation_velocity + o.bolster_velocity)
+            + (o.excitation_acceleration + o.bolster_acceleration);
+        if reals.iter().all(|x| x.is_finite()) && sums.is_finite() {
+            return Ok(());
+        }
+        // The slow path names the output.
+        for v in INFO.variables {
+            if v.causality == C::Output {
+                if let Some(x) = Self::real_output(o, v.value_reference) {
+                    if !x.is_finite() {
+                        return Err(format!("output {} would be {x}", v.name));
+                    }
+                }
+            }
+        }
+        Err("an output would not be finite".into())
     }
 
     fn save(&self) -> Vec<u8> {

@@ -302,10 +302,12 @@ impl Coefficients {
     /// Both sliding modes, validated: rejects parameter sets for which either mode is ill-posed.
     pub fn for_parameters(p: &Parameters) -> Result<Self, ModelError> {
         p.validate_ranges()?;
-        Ok(Self {
+        let c = Self {
             up: ModeCoefficients::solve(p, SlidingDirection::Up)?,
             down: ModeCoefficients::solve(p, SlidingDirection::Down)?,
-        })
+        };
+        super::limits::check_frequencies(p, &c)?;
+        Ok(c)
     }
 
     /// The law of one direction.

@@ -5,6 +5,7 @@ mod contact;
 mod error;
 mod forces;
 mod harmonic_balance;
+pub mod limits;
 mod parameters;
 
 pub use contact::{ClosedForm, Coefficients, FrictionPattern, ModeCoefficients, SlidingDirection};

@@ -100,7 +100,8 @@ impl Parameters {
         Ok(p)
     }
 
-    /// Checks every value for its own range; the well-posedness of the sliding modes is
+    /// Checks every value for its own range (signs, angles, and the magnitudes of
+    /// [`super::limits`]); the well-posedness of the sliding modes is
     /// checked by [`crate::model::Coefficients::for_parameters`].
     pub fn validate_ranges(&self) -> Result<(), ModelError> {
         positive("wedge_mass", self.wedge_mass)?;
@@ -110,6 +111,7 @@ impl Parameters {
         positive("gravity", self.gravity)?;
         finite("wedge_spring_offset", self.wedge_spring_offset)?;
         finite("bolster_spring_offset", self.bolster_spring_offset)?;
+        super::limits::check_parameters(self)?;
         let half_pi = std::f64::consts::FRAC_PI_2;
         let a = self.wedge_angle;
         if !(a.is_finite() && a > 0.0 && a < half_pi) {

@@ -11,6 +11,7 @@ use super::{
     Excitation, ExcitationSource, Horizon, InputTrajectory, Method, Mode, Signal, SolverState,
     StickRule,
 };
+use crate::model::limits;
 use crate::model::{
     isolation_rate_db, Coefficients, ContactForces, Loading, ModeCoefficients, ModelError,
     Parameters, SlidingDirection, StaticLine,
@@ -121,8 +122,19 @@ pub struct Outputs {
     pub completed_periods: u64,
 }
 
-/// Events allowed in one call of `advance_to` before it is declared Zeno.
-pub const MAX_EVENTS_PER_ADVANCE: u64 = 1_000_000;
+/// Work limit of one call of `advance_to`: half-periods of the fastest motion (both sliding
+/// modes' natural frequencies and the excitation) that one call may span. At the Table 1
+/// parameters that is a span of about 3000 s; a longer call is refused before any work.
+pub const MAX_HALF_PERIODS_PER_ADVANCE: f64 = 1e5;
+/// Work limit of one call with the paper's RK4: its fixed steps (0.001 in τ = ω0 t).
+pub const MAX_RK4_STEPS_PER_ADVANCE: f64 = 1e7;
+/// Mode switches per half-period of the fastest motion that a non-Zeno motion stays below
+/// (a slide between two velocity zeros lasts about a half-period; a stick ends where a
+/// forcing signal crosses a guard), and the switches allowed in any call on top of them
+/// (guards crossed by the cubic input polynomials, starts and ends of pieces). More in one
+/// call means accumulating events or lost precision: the call is refused.
+const EVENTS_PER_HALF_PERIOD: f64 = 16.0;
+const EVENTS_PER_ADVANCE: f64 = 256.0;
 
 /// Gauss–Legendre 6-point nodes and weights on [-1, 1].
 const GL6: [(f64, f64); 6] = [
@@ -252,34 +264,31 @@ impl Simulator {
         initial_velocity: f64,
     ) -> Result<Self, ModelError> {
         let coefficients = Coefficients::for_parameters(&params)?;
-        if !(excitation.amplitude.is_finite() && excitation.amplitude >= 0.0) {
-            return Err(ModelError::invalid(
-                "excitation_amplitude",
-                excitation.amplitude,
-                "finite and ≥ 0",
-            ));
-        }
-        if !(excitation.frequency.is_finite() && excitation.frequency >= 0.0) {
-            return Err(ModelError::invalid(
-                "excitation_frequency",
-                excitation.frequency,
-                "finite and ≥ 0",
-            ));
-        }
-        if !initial_displacement.is_finite() {
-            return Err(ModelError::invalid(
-                "initial_bolster_displacement",
-                initial_displacement,
-                "a finite number",
-            ));
-        }
-        if !initial_velocity.is_finite() {
-            return Err(ModelError::invalid(
-                "initial_bolster_velocity",
-                initial_velocity,
-                "a finite number",
-            ));
-        }
+        let max_frequency = limits::ANGULAR_FREQUENCY.1 / (2.0 * std::f64::consts::PI);
+        limits::within(
+            "excitation_amplitude",
+            excitation.amplitude,
+            (0.0, limits::MAX_LENGTH),
+            "m",
+        )?;
+        limits::within(
+            "excitation_frequency",
+            excitation.frequency,
+            (0.0, max_frequency),
+            "Hz",
+        )?;
+        limits::magnitude(
+            "initial_bolster_displacement",
+            initial_displacement,
+            limits::MAX_LENGTH,
+            "m",
+        )?;
+        limits::magnitude(
+            "initial_bolster_velocity",
+            initial_velocity,
+            limits::MAX_VELOCITY,
+            "m/s",
+        )?;
         let mut sim = Self {
             params,
             coefficients,
@@ -391,11 +400,14 @@ impl Simulator {
             state.inputs.reference_time,
         ]
         .iter()
-        .all(|v| v.is_finite());
+        .all(|v| v.is_finite() && v.abs() <= limits::MAX_STATE);
         if !finite {
             return Err(ModelError::other(
                 "state",
-                "the state holds a non-finite value",
+                format!(
+                    "the state holds a value that is not finite or beyond ±{:e}",
+                    limits::MAX_STATE
+                ),
             ));
         }
         self.disarm();
@@ -485,6 +497,7 @@ impl Simulator {
                 "finite and ≥ the current time",
             ));
         }
+        let max_events = self.event_budget(t_end - self.state.time)?;
         let mut events = 0u64;
         while self.state.time < t_end {
             let t_a = self.state.time;
@@ -512,12 +525,13 @@ impl Simulator {
                 Piece::Event(e) => {
                     events += 1;
                     on_event(&e);
-                    if events > MAX_EVENTS_PER_ADVANCE {
+                    if events > max_events {
                         return Err(ModelError::other(
                             "time",
                             format!(
-                                "more than {MAX_EVENTS_PER_ADVANCE} mode switches before t = {t_end}: \
-                                 the motion is Zeno (accumulating events) at t = {}",
+                                "more than {max_events} mode switches before t = {t_end} (the \
+                                 bound for this span at these parameters): the motion is Zeno \
+                                 (accumulating events) or has lost its precision at t = {}",
                                 self.state.time
                             ),
                         ));
@@ -527,6 +541,56 @@ impl Simulator {
             }
         }
         Ok(Advance::Completed)
+    }
+
+    /// The most mode switches that a call spanning `span` seconds may take, or an error when
+    /// the span exceeds the work limit of one call.
+    fn event_budget(&self, span: f64) -> Result<u64, ModelError> {
+        let fastest = limits::fastest_angular_frequency(
+            &self.coefficients,
+            self.excitation_angular_frequency(),
+        );
+        let half_periods = fastest * span / std::f64::consts::PI;
+        let limit_span = MAX_HALF_PERIODS_PER_ADVANCE * std::f64::consts::PI / fastest;
+        if half_periods > MAX_HALF_PERIODS_PER_ADVANCE {
+            return Err(ModelError::other(
+                "time",
+                format!(
+                    "a step of {span:e} s is beyond the work limit of one call: it spans \
+                     {half_periods:.3e} half-periods of the fastest motion ({fastest:.6e} rad/s), \
+                     at most {MAX_HALF_PERIODS_PER_ADVANCE:e}; valid steps at these parameters \
+                     are up to {limit_span:.6e} s"
+                ),
+            ));
+        }
+        let mut budget = EVENTS_PER_HALF_PERIOD * half_periods + EVENTS_PER_ADVANCE;
+        if self.options.method == Method::PaperRk4 {
+            let dt = 0.001 / self.params.natural_angular_frequency();
+            let steps = span / dt;
+            if steps > MAX_RK4_STEPS_PER_ADVANCE {
+                return Err(ModelError::other(
+                    "time",
+                    format!(
+                        "a step of {span:e} s is beyond the work limit of one call: the paper's \
+                         RK4 would take {steps:.3e} steps of {dt:.6e} s, at most \
+                         {MAX_RK4_STEPS_PER_ADVANCE:e}; valid steps at these parameters are up \
+                         to {:.6e} s",
+                        MAX_RK4_STEPS_PER_ADVANCE * dt
+                    ),
+                ));
+            }
+            // Each RK4 step can switch at most once.
+            budget += steps;
+        }
+        Ok(budget.ceil() as u64)
+    }
+
+    /// The angular frequency of the internal excitation (0 with external inputs) [rad/s].
+    fn excitation_angular_frequency(&self) -> f64 {
+        match self.excitation.source {
+            ExcitationSource::InternalHarmonic => self.excitation.angular_frequency(),
+            ExcitationSource::Inputs => 0.0,
+        }
     }
 
     /// The common case on a fine grid (see [`Grid`]): `t_end` within the certified horizon of

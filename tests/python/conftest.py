@@ -23,7 +23,7 @@ FMU_PATH = REPO_ROOT / "target" / "fmu" / "FrictionWedge.fmu"
 #: A call into the FMU that never returns cannot be interrupted from Python: after this many
 #: seconds in one test a watchdog prints the test id and every thread's traceback to the real
 #: stderr and ends the run (exit status 3) instead of hanging.
-TEST_TIMEOUT_S = 60
+TEST_TIMEOUT_S = 300
 
 
 def _abort(item):

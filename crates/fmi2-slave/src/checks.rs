@@ -14,6 +14,38 @@ pub fn finite_input(v: f64) -> Result<f64, String> {
     }
 }
 
+/// `v` if finite and |v| ≤ `bound`, else an error giving the valid range (the bound keeps the
+/// model's arithmetic far from overflow and its work per step bounded).
+pub fn bounded_input(v: f64, bound: f64, unit: &str) -> Result<f64, String> {
+    let v = finite_input(v)?;
+    if v.abs() > bound {
+        return Err(format!(
+            "input value {v:e} is out of range: valid is |value| ≤ {bound:e}{sep}{unit}; the \
+             instance is unchanged",
+            sep = if unit.is_empty() { "" } else { " " }
+        ));
+    }
+    Ok(v)
+}
+
+/// [`input_derivative`] with |v| ≤ `bound`, the bound of the `order`-th derivative.
+pub fn bounded_input_derivative(
+    order: i32,
+    max: i32,
+    v: f64,
+    bound: impl Fn(usize) -> f64,
+) -> Result<(usize, f64), String> {
+    let (slot, v) = input_derivative(order, max, v)?;
+    let b = bound(slot + 1);
+    if v.abs() > b {
+        return Err(format!(
+            "derivative of order {order} = {v:e} is out of range: valid is |value| ≤ {b:e}; the \
+             instance is unchanged"
+        ));
+    }
+    Ok((slot, v))
+}
+
 /// The slot index (0-based) of an input-derivative `order` within 1..=`max`, and the value if
 /// finite.
 pub fn input_derivative(order: i32, max: i32, v: f64) -> Result<(usize, f64), String> {
@@ -73,5 +105,21 @@ mod tests {
         assert!(input_derivative(1, 3, f64::NAN).is_err());
         assert!(finite_input(f64::INFINITY).is_err());
         assert_eq!(finite_input(-2.0).unwrap(), -2.0);
+    }
+
+    #[test]
+    fn bounded_values_are_refused_with_the_range() {
+        assert_eq!(bounded_input(-1e3, 1e3, "m").unwrap(), -1e3);
+        let e = bounded_input(-1.5e3, 1e3, "m").unwrap_err();
+        assert!(e.contains("|value| ≤ 1e3 m"), "{e}");
+        assert!(bounded_input(f64::NAN, 1e3, "m").is_err());
+        let bound = |k: usize| 10f64.powi(k as i32);
+        assert_eq!(
+            bounded_input_derivative(2, 3, 100.0, bound).unwrap(),
+            (1, 100.0)
+        );
+        let e = bounded_input_derivative(2, 3, 101.0, bound).unwrap_err();
+        assert!(e.contains("order 2") && e.contains("1e2"), "{e}");
+        assert!(bounded_input_derivative(4, 3, 0.0, bound).is_err());
     }
 }

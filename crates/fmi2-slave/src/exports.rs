@@ -119,13 +119,17 @@ pub unsafe fn fmi2Instantiate<M: SlaveModel>(
     loggingOn: fmi2Boolean,
 ) -> fmi2Component {
     let r = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: the host passes a valid callback struct or null.
-        let (logger_fn, env) = if functions.is_null() {
-            (None, std::ptr::null_mut())
-        } else {
-            let f = unsafe { &*functions };
-            (f.logger, f.componentEnvironment)
-        };
+        // Like the Reference FMUs: no instance without the callbacks and their logger (there
+        // would be no way to tell the host why a later call fails).
+        if functions.is_null() {
+            return std::ptr::null_mut();
+        }
+        // SAFETY: the host passes a valid callback struct (checked non-null above).
+        let f = unsafe { &*functions };
+        let (logger_fn, env) = (f.logger, f.componentEnvironment);
+        if logger_fn.is_none() {
+            return std::ptr::null_mut();
+        }
         let name = if instanceName.is_null() {
             None
         } else {

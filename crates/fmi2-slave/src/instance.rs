@@ -274,13 +274,24 @@ impl<M: SlaveModel> Instance<M> {
         if let Err(s) = self.check("fmi2ExitInitializationMode", allowed::INIT) {
             return s;
         }
-        match self.model.initialize(self.start_time, &self.logger) {
+        let before = self.model.clone();
+        let result = self
+            .model
+            .initialize(self.start_time, &self.logger)
+            .and_then(|()| self.model.check_outputs());
+        match result {
             Ok(()) => {
                 self.state = MachineState::StepComplete;
                 self.last_successful_time = self.start_time;
                 Status::Ok
             }
-            Err(e) => self.error("fmi2ExitInitializationMode", &e),
+            Err(e) => {
+                self.model = before;
+                self.error(
+                    "fmi2ExitInitializationMode",
+                    &format!("{e}; the instance is unchanged"),
+                )
+            }
         }
     }
 
@@ -374,8 +385,21 @@ impl<M: SlaveModel> Instance<M> {
                 return self.error(function, &format!("{}: {e}", v.name));
             }
         }
+        if let Err(e) = self.outputs_after_set(&model) {
+            return self.error(function, &e);
+        }
         self.model = model;
         Status::Ok
+    }
+
+    /// Once initialized, a set must leave every Real output finite (inputs act at once).
+    fn outputs_after_set(&self, model: &M) -> Result<(), String> {
+        if self.state != MachineState::StepComplete {
+            return Ok(());
+        }
+        model
+            .check_outputs()
+            .map_err(|e| format!("refused: {e}; the instance is unchanged"))
     }
 
     /// fmi2SetRealInputDerivatives.
@@ -401,6 +425,9 @@ impl<M: SlaveModel> Instance<M> {
             if let Err(e) = model.set_real_input_derivative(*vr, *order, *value) {
                 return self.error(F, &format!("{}: {e}", v.name));
             }
+        }
+        if let Err(e) = self.outputs_after_set(&model) {
+            return self.error(F, &e);
         }
         self.model = model;
         Status::Ok
@@ -469,7 +496,16 @@ impl<M: SlaveModel> Instance<M> {
         }
         // tc may differ from the internal time by rounding: the step ends at tc + h.
         let h_eff = (tc + h) - t;
-        match self.model.do_step(h_eff, &self.logger) {
+        // A refused step leaves the instance exactly as it was (the host may correct the
+        // inputs and go on): the model is restored from this copy on every error.
+        let before = self.model.clone();
+        let outcome = self.model.do_step(h_eff, &self.logger).and_then(|o| {
+            self.model
+                .check_outputs()
+                .map(|()| o)
+                .map_err(|e| format!("the step is refused: {e}"))
+        });
+        match outcome {
             Ok(StepOutcome::Completed) => {
                 self.last_successful_time = self.model.time();
                 Status::Ok
@@ -486,7 +522,10 @@ impl<M: SlaveModel> Instance<M> {
                 self.state = MachineState::StepFailed;
                 Status::Discard
             }
-            Err(e) => self.error(F, &e),
+            Err(e) => {
+                self.model = before;
+                self.error(F, &format!("{e}; the instance is unchanged"))
+            }
         }
     }
 
@@ -532,6 +571,13 @@ impl<M: SlaveModel> Instance<M> {
             return Err("the saved state is Fatal".into());
         }
         let model = M::restore(&snap.model)?;
+        let initialized = !matches!(
+            snap.machine,
+            MachineState::Instantiated | MachineState::InitializationMode
+        );
+        if initialized {
+            model.check_outputs()?;
+        }
         Ok((
             model,
             snap.machine,

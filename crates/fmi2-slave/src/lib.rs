@@ -70,9 +70,27 @@ pub trait SlaveModel: Sized + Clone {
     fn time(&self) -> f64;
     /// Integrates [time, time + h] with the inputs set since the last step.
     fn do_step(&mut self, h: f64, log: Log) -> Result<StepOutcome, String>;
+    /// Checks that every Real output is finite; the generic layer calls it after every call
+    /// that succeeds on an initialized model (step, initialization, restore, set of inputs)
+    /// and refuses the call, restoring the instance, when it fails. The default reads each
+    /// Real output with [`SlaveModel::get_real`]; a model may check its cached outputs faster.
+    fn check_outputs(&self) -> Result<(), String> {
+        for v in Self::info().variables {
+            let is_real_output = v.causality == variables::Causality::Output
+                && v.kind.base() == variables::BaseType::Real;
+            if is_real_output {
+                let x = self.get_real(v.value_reference)?;
+                if !x.is_finite() {
+                    return Err(format!("output {} would be {x}", v.name));
+                }
+            }
+        }
+        Ok(())
+    }
     /// Serializes the complete state (portable, versioned).
     fn save(&self) -> Vec<u8>;
-    /// Restores a state written by [`SlaveModel::save`]; rejects corrupt data.
+    /// Restores a state written by [`SlaveModel::save`]; rejects corrupt data and anything that
+    /// [`SlaveModel::initialize`] would refuse (parameters, magnitudes), with a message.
     fn restore(bytes: &[u8]) -> Result<Self, String>;
 }
 

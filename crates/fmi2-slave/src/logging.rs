@@ -33,14 +33,14 @@ impl LogCategory {
     }
 }
 
-/// The host's logger plus what is switched on.
+/// The host's logger plus what is switched on. Errors and warnings reach the host whatever
+/// `loggingOn` says, until the host names `logStatusError` / `logStatusWarning` (or `logAll`)
+/// in `fmi2SetDebugLogging(fmi2False, ...)`; `logEvents` follows `loggingOn`.
 #[derive(Debug, Clone)]
 pub struct Logger {
     callback: fmi2CallbackLogger,
     environment: fmi2ComponentEnvironment,
     instance_name: CString,
-    /// Logging switched on by fmi2SetDebugLogging (or at instantiation).
-    pub debug_logging: bool,
     events: bool,
     warnings: bool,
     errors: bool,
@@ -61,14 +61,15 @@ impl Logger {
             callback,
             environment,
             instance_name,
-            debug_logging: logging_on,
-            events: true,
+            events: logging_on,
             warnings: true,
             errors: true,
         }
     }
 
-    /// Applies fmi2SetDebugLogging; unknown category names are returned as an error.
+    /// Applies fmi2SetDebugLogging: each named category is switched to `on`, the others keep
+    /// their setting; with no categories, `on` switches on every category and off only the
+    /// debug messages (`logEvents`). Unknown names are an error and change nothing.
     pub fn configure(&mut self, on: bool, categories: &[&str]) -> Result<(), String> {
         for c in categories {
             if !matches!(
@@ -81,32 +82,36 @@ impl Logger {
                 ));
             }
         }
-        self.debug_logging = on;
         if categories.is_empty() {
-            self.events = true;
-            self.warnings = true;
-            self.errors = true;
-        } else {
-            let all = categories.contains(&"logAll");
-            self.events = all || categories.contains(&"logEvents");
-            self.warnings = all || categories.contains(&"logStatusWarning");
-            self.errors = all || categories.contains(&"logStatusError");
+            self.events = on;
+            if on {
+                self.warnings = true;
+                self.errors = true;
+            }
+        }
+        for c in categories {
+            let all = *c == "logAll";
+            if all || *c == "logEvents" {
+                self.events = on;
+            }
+            if all || *c == "logStatusWarning" {
+                self.warnings = on;
+            }
+            if all || *c == "logStatusError" {
+                self.errors = on;
+            }
         }
         Ok(())
     }
 
     /// True when messages of `category` reach the host.
     pub fn enabled(&self, category: LogCategory) -> bool {
-        if self.callback.is_none() {
-            return false;
-        }
-        match category {
-            // Errors and warnings always reach the host unless filtered out explicitly
-            // while debug logging is on.
-            LogCategory::Error => !self.debug_logging || self.errors,
-            LogCategory::Warning => !self.debug_logging || self.warnings,
-            LogCategory::Events => self.debug_logging && self.events,
-        }
+        self.callback.is_some()
+            && match category {
+                LogCategory::Error => self.errors,
+                LogCategory::Warning => self.warnings,
+                LogCategory::Events => self.events,
+            }
     }
 
     /// Sends one message (as `"%s"`, so `%` in it is never parsed).
@@ -139,5 +144,73 @@ impl super::LogSink for Logger {
 
     fn log(&self, category: LogCategory, message: &str) {
         Logger::log(self, category, message)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    unsafe extern "C" fn never_called() {}
+
+    fn logger(logging_on: bool) -> Logger {
+        // Only `enabled` is exercised here: the callback is never called, only present.
+        // SAFETY: a function pointer stored and never called through the other signature.
+        let callback: fmi2CallbackLogger = unsafe {
+            std::mem::transmute::<Option<unsafe extern "C" fn()>, fmi2CallbackLogger>(Some(
+                never_called,
+            ))
+        };
+        Logger::new(callback, std::ptr::null_mut(), c"i".to_owned(), logging_on)
+    }
+
+    fn on(l: &Logger) -> [bool; 3] {
+        [
+            LogCategory::Events,
+            LogCategory::Warning,
+            LogCategory::Error,
+        ]
+        .map(|c| l.enabled(c))
+    }
+
+    #[test]
+    fn errors_and_warnings_reach_the_host_whatever_logging_on_says() {
+        assert_eq!(on(&logger(false)), [false, true, true]);
+        assert_eq!(on(&logger(true)), [true, true, true]);
+        let mut l = logger(true);
+        l.configure(false, &[]).unwrap();
+        assert_eq!(on(&l), [false, true, true]);
+        let none = Logger::new(None, std::ptr::null_mut(), c"i".to_owned(), true);
+        assert_eq!(on(&none), [false, false, false]);
+    }
+
+    #[test]
+    fn named_categories_switch_only_themselves() {
+        let mut l = logger(false);
+        l.configure(true, &["logEvents"]).unwrap();
+        assert_eq!(
+            on(&l),
+            [true, true, true],
+            "enabling events keeps warnings and errors"
+        );
+        l.configure(false, &["logStatusWarning"]).unwrap();
+        assert_eq!(on(&l), [true, false, true]);
+        l.configure(false, &["logStatusError"]).unwrap();
+        assert_eq!(on(&l), [true, false, false]);
+        l.configure(true, &["logStatusError", "logStatusWarning"])
+            .unwrap();
+        assert_eq!(on(&l), [true, true, true]);
+        l.configure(false, &["logAll"]).unwrap();
+        assert_eq!(on(&l), [false, false, false]);
+        l.configure(true, &[]).unwrap();
+        assert_eq!(on(&l), [true, true, true]);
+    }
+
+    #[test]
+    fn unknown_categories_change_nothing() {
+        let mut l = logger(false);
+        assert!(l.configure(true, &["logEvents", "logNothing"]).is_err());
+        assert_eq!(on(&l), [false, true, true]);
     }
 }

@@ -17,6 +17,8 @@
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
+use crate::common::limits::{self, within};
+
 /// Parameters of the car body and its center plates (SI).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct CarBodyParameters {
@@ -49,28 +51,61 @@ impl Default for CarBodyParameters {
 }
 
 impl CarBodyParameters {
-    /// Checks ranges; the message names the FMU variable.
+    /// Checks ranges (signs and the magnitudes of [`limits`]); the message names the FMU
+    /// variable and its valid range.
     pub fn validate(&self) -> Result<(), String> {
-        let positive = [
-            ("car_body_mass", self.mass),
-            ("car_body_pitch_inertia", self.pitch_inertia),
-            ("bogie_half_spacing", self.bogie_half_spacing),
-            ("center_plate_stiffness", self.center_plate_stiffness),
-        ];
-        for (name, v) in positive {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(format!("{name} = {v} is invalid: must be finite and > 0"));
-            }
-        }
-        for (name, v) in [
-            ("center_plate_damping", self.center_plate_damping),
-            ("gravity", self.gravity),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(format!("{name} = {v} is invalid: must be finite and >= 0"));
-            }
+        within("car_body_mass", self.mass, limits::MASS, "kg")?;
+        within(
+            "car_body_pitch_inertia",
+            self.pitch_inertia,
+            limits::INERTIA,
+            "kg.m2",
+        )?;
+        within(
+            "bogie_half_spacing",
+            self.bogie_half_spacing,
+            limits::LENGTH,
+            "m",
+        )?;
+        within(
+            "center_plate_stiffness",
+            self.center_plate_stiffness,
+            limits::STIFFNESS,
+            "N/m",
+        )?;
+        within(
+            "center_plate_damping",
+            self.center_plate_damping,
+            limits::DAMPING,
+            "N.s/m",
+        )?;
+        within("gravity", self.gravity, (0.0, limits::MAX_GRAVITY), "m/s2")?;
+        let fastest = self.fastest_rate();
+        if fastest.is_nan() || fastest > limits::MAX_RATE {
+            return Err(format!(
+                "the parameters are invalid: the fastest motion of the car body (natural angular \
+                 frequencies sqrt(2k/M), sqrt(2k l^2/J) and damping rates 2c/M, 2c l^2/J) is \
+                 {fastest:e} 1/s, valid is at most {:e} 1/s",
+                limits::MAX_RATE
+            ));
         }
         Ok(())
+    }
+
+    /// The fastest rate of the car body on rigid bolsters [1/s]: the bounce and pitch natural
+    /// angular frequencies and damping rates.
+    pub fn fastest_rate(&self) -> f64 {
+        let (k, c, l2) = (
+            self.center_plate_stiffness,
+            self.center_plate_damping,
+            self.bogie_half_spacing * self.bogie_half_spacing,
+        );
+        let (m, j) = (self.mass, self.pitch_inertia);
+        (2.0 * k / m)
+            .sqrt()
+            .max((2.0 * k * l2 / j).sqrt())
+            .max(2.0 * c / m)
+            .max(2.0 * c * l2 / j)
     }
 
     /// Static load on each center plate P = Mg/2 [N].
@@ -109,6 +144,10 @@ pub type BodyState = [f64; 4];
 
 /// Each input as a polynomial over the coming step: value and time derivatives 1..=3.
 pub type InputJets = [[f64; 4]; 4];
+
+/// Largest |value| of a restored state's quantities: far beyond what valid parameters and
+/// inputs reach, far below where their squares overflow.
+const MAX_STATE: f64 = 1e100;
 
 const ONE: usize = 4;
 const N: usize = 5 + 16;
@@ -181,9 +220,24 @@ impl CarBody {
         body: BodyState,
     ) -> Result<Self, String> {
         params.validate()?;
-        if !start_time.is_finite() || body.iter().any(|v| !v.is_finite()) {
-            return Err("the start time and the initial state must be finite".into());
+        if !start_time.is_finite() {
+            return Err(format!("the start time {start_time} must be finite"));
         }
+        let max = limits::LENGTH.1;
+        limits::magnitude("initial_bounce_displacement", body[0], max, "m")?;
+        limits::magnitude(
+            "initial_bounce_velocity",
+            body[1],
+            limits::MAX_VELOCITY,
+            "m/s",
+        )?;
+        limits::magnitude("initial_pitch_angle", body[2], max, "rad")?;
+        limits::magnitude(
+            "initial_pitch_velocity",
+            body[3],
+            limits::MAX_VELOCITY,
+            "rad/s",
+        )?;
         let (k, c) = (params.center_plate_stiffness, params.center_plate_damping);
         let p = params.static_center_plate_load();
         let rows = deflection_rows(&params);
@@ -242,7 +296,19 @@ impl CarBody {
 
     /// Rebuilds a car body from a saved state.
     pub fn from_state(s: &CarBodyState) -> Result<Self, String> {
-        let mut b = Self::new(s.params, s.time, s.body)?;
+        let reached = [s.body[0], s.body[1], s.body[2], s.body[3]];
+        let integrals = [s.center_plate_work, s.damping_energy];
+        if reached
+            .iter()
+            .chain(&integrals)
+            .any(|v| !(v.is_finite() && v.abs() <= MAX_STATE))
+        {
+            return Err(format!(
+                "the saved car-body state holds a value that is not finite or beyond ±{MAX_STATE:e}"
+            ));
+        }
+        let mut b = Self::new(s.params, s.time, [0.0; 4])?;
+        b.body = s.body;
         b.center_plate_work = s.center_plate_work;
         b.damping_energy = s.damping_energy;
         Ok(b)
@@ -336,6 +402,17 @@ impl CarBody {
         }
         if inputs.iter().flatten().any(|v| !v.is_finite()) {
             return Err("the bolster inputs must be finite".into());
+        }
+        let half_periods = self.params.fastest_rate() * h / std::f64::consts::PI;
+        if half_periods > limits::MAX_HALF_PERIODS_PER_STEP {
+            return Err(format!(
+                "a step of {h:e} s is beyond the work limit of one call: it spans {half_periods:.3e} \
+                 half-periods of the fastest motion, at most {:e}; valid steps at these parameters \
+                 are up to {:.6e} s",
+                limits::MAX_HALF_PERIODS_PER_STEP,
+                limits::MAX_HALF_PERIODS_PER_STEP * std::f64::consts::PI
+                    / self.params.fastest_rate()
+            ));
         }
         let x0 = self.augmented(inputs);
         let ops = self

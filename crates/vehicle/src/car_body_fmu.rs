@@ -3,8 +3,11 @@
 use serde::{Deserialize, Serialize};
 
 use crate::car_body::{BodyState, CarBody, CarBodyParameters, CarBodyState, InputJets};
+use crate::common::limits;
 use crate::common::UNITS;
-use fmi2_slave::checks::{finite_input, input_derivative, restore_model_state, save_model_state};
+use fmi2_slave::checks::{
+    bounded_input, bounded_input_derivative, restore_model_state, save_model_state,
+};
 use fmi2_slave::variables::{
     calculated, output, param, ranged, var, Causality as C, Kind, ModelInfo, Variability as V,
     Variable,
@@ -168,6 +171,16 @@ fn input_index(r: u32) -> Option<usize> {
         .then(|| (r - vr::FIRST_INPUT) as usize)
 }
 
+/// The largest |value| of input `k` (even: displacement, odd: velocity) and its unit; the
+/// `n`-th derivative's bound is this times MAX_RATE^n.
+fn input_bound(k: usize) -> (f64, &'static str) {
+    if k.is_multiple_of(2) {
+        (limits::LENGTH.1, "m")
+    } else {
+        (limits::MAX_VELOCITY, "m/s")
+    }
+}
+
 impl CarBodyFmu {
     fn body(&self) -> Result<CarBody, String> {
         match &self.body {
@@ -266,7 +279,8 @@ impl SlaveModel for CarBodyFmu {
 
     fn set_real(&mut self, r: u32, v: f64) -> Result<(), String> {
         if let Some(k) = input_index(r) {
-            self.settings.inputs[k] = finite_input(v)?;
+            let (bound, unit) = input_bound(k);
+            self.settings.inputs[k] = bounded_input(v, bound, unit)?;
             return Ok(());
         }
         let s = &mut self.settings;
@@ -298,7 +312,8 @@ impl SlaveModel for CarBodyFmu {
 
     fn set_real_input_derivative(&mut self, r: u32, order: i32, v: f64) -> Result<(), String> {
         let k = input_index(r).ok_or_else(|| format!("value reference {r} is not an input"))?;
-        let (slot, v) = input_derivative(order, 3, v)?;
+        let bound = |order: usize| input_bound(k).0 * limits::MAX_RATE.powi(order as i32);
+        let (slot, v) = bounded_input_derivative(order, 3, v, bound)?;
         self.settings.derivatives[k][slot] = v;
         Ok(())
     }
@@ -344,6 +359,21 @@ impl SlaveModel for CarBodyFmu {
 
     fn restore(bytes: &[u8]) -> Result<Self, String> {
         let saved: Saved = restore_model_state(STATE_VERSION, bytes)?;
+        // The inputs of a restored state pass the checks of fmi2SetReal and
+        // fmi2SetRealInputDerivatives.
+        for (k, (value, derivatives)) in saved
+            .settings
+            .inputs
+            .iter()
+            .zip(&saved.settings.derivatives)
+            .enumerate()
+        {
+            let (bound, unit) = input_bound(k);
+            bounded_input(*value, bound, unit)?;
+            for (n, d) in derivatives.iter().enumerate() {
+                bounded_input(*d, bound * limits::MAX_RATE.powi(n as i32 + 1), "")?;
+            }
+        }
         Ok(Self {
             settings: saved.settings,
             body: saved.body.as_ref().map(CarBody::from_state).transpose()?,

@@ -12,6 +12,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::common::limits::{self, within};
+
 /// FRA track-class constants A_v [cm² rad/m] for classes 1..=6 (vertical profile).
 pub const FRA_ROUGHNESS: [f64; 6] = [1.2107, 1.0181, 0.6816, 0.5376, 0.2095, 0.0339];
 /// FRA break frequency Ω_c [rad/m] (vertical profile).
@@ -62,23 +64,19 @@ impl Default for TrackParameters {
 impl TrackParameters {
     /// Checks ranges; the message names the FMU variable.
     pub fn validate(&self) -> Result<(), String> {
+        // Lengths within the vehicle limits; speeds up to 1 km/s (so a step of the track's
+        // shortest wavelength stays a finite rate ≤ 1e9 rad/s: outputs and their derivatives
+        // up to order 3 never overflow).
+        within("speed", self.speed, (1e-6, 1e3), "m/s")?;
         for (name, v) in [
-            ("speed", self.speed),
             ("bogie_half_spacing", self.bogie_half_spacing),
             ("half_wheelbase", self.half_wheelbase),
             ("shortest_wavelength", self.shortest_wavelength),
             ("longest_wavelength", self.longest_wavelength),
         ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(format!("{name} = {v} is invalid: must be finite and > 0"));
-            }
+            within(name, v, limits::LENGTH, "m")?;
         }
-        if !(self.fade_in_distance.is_finite() && self.fade_in_distance >= 0.0) {
-            return Err(format!(
-                "fade_in_distance = {} is invalid: must be finite and >= 0",
-                self.fade_in_distance
-            ));
-        }
+        within("fade_in_distance", self.fade_in_distance, (0.0, 1e6), "m")?;
         if !(1..=6).contains(&self.track_class) {
             return Err(format!(
                 "track_class = {} is invalid: FRA classes are 1..=6",

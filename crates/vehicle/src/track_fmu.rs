@@ -221,8 +221,9 @@ impl SlaveModel for TrackFmu {
     }
 
     fn initialize(&mut self, start_time: f64, _log: Log) -> Result<(), String> {
+        let track = Track::new(self.params)?;
         self.start_time = start_time;
-        self.running = Some((Track::new(self.params)?, start_time));
+        self.running = Some((track, start_time));
         Ok(())
     }
 

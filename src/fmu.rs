@@ -213,14 +213,19 @@ struct SavedModel {
     contact_loss_episode: bool,
 }
 
-/// The largest |value| of each input (side-frame displacement, velocity, acceleration, external
-/// force) and its unit; the `k`-th derivative's bound is the value's times ω_max^k.
-const INPUT_BOUNDS: [(f64, &str); 4] = [
-    (limits::MAX_LENGTH, "m"),
-    (limits::MAX_VELOCITY, "m/s"),
-    (limits::MAX_ACCELERATION, "m/s2"),
-    (limits::MAX_FORCE, "N"),
+/// Each input slot's name, largest |value| and unit; the bound of its `k`-th derivative is the
+/// value's times ω_max^k.
+const INPUT_BOUNDS: [(&str, f64, &str); 4] = [
+    ("side_frame_displacement", limits::MAX_LENGTH, "m"),
+    ("side_frame_velocity", limits::MAX_VELOCITY, "m/s"),
+    ("side_frame_acceleration", limits::MAX_ACCELERATION, "m/s2"),
+    ("bolster_external_force", limits::MAX_FORCE, "N"),
 ];
+
+/// The bound of the `order`-th derivative of input slot `k`.
+fn derivative_bound(k: usize, order: usize) -> f64 {
+    INPUT_BOUNDS[k].1 * limits::ANGULAR_FREQUENCY.1.powi(order as i32)
+}
 
 fn input_index(r: u32) -> Option<usize> {
     match r {
@@ -284,17 +289,11 @@ impl Settings {
             "N",
         )
         .map_err(|e| e.message)?;
-        for (k, (name, bound)) in ["side_frame_displacement", "side_frame_velocity"]
-            .iter()
-            .chain(&["side_frame_acceleration", "bolster_external_force"])
-            .zip(INPUT_BOUNDS)
-            .enumerate()
-        {
-            // Inputs are checked when set; a restored state is checked here too.
-            limits::magnitude(name, self.inputs[k], bound.0, bound.1).map_err(|e| e.message)?;
+        // Inputs are checked when set; a restored state is checked here too.
+        for (k, (name, bound, unit)) in INPUT_BOUNDS.into_iter().enumerate() {
+            limits::magnitude(name, self.inputs[k], bound, unit).map_err(|e| e.message)?;
             for (j, d) in self.input_derivatives[k].iter().enumerate() {
-                let b = bound.0 * limits::ANGULAR_FREQUENCY.1.powi(j as i32 + 1);
-                limits::magnitude(name, *d, b, "")
+                limits::magnitude(name, *d, derivative_bound(k, j + 1), "")
                     .map_err(|e| format!("the derivative of order {} of {}", j + 1, e.message))?;
             }
         }
@@ -510,7 +509,7 @@ impl SlaveModel for FrictionWedge {
 
     fn set_real(&mut self, r: u32, v: f64) -> Result<(), String> {
         if let Some(k) = input_index(r) {
-            let (bound, unit) = INPUT_BOUNDS[k];
+            let (_, bound, unit) = INPUT_BOUNDS[k];
             self.settings.inputs[k] = bounded_input(v, bound, unit)?;
             if let Some(sim) = &mut self.sim {
                 let t = sim.state().time;
@@ -563,9 +562,7 @@ impl SlaveModel for FrictionWedge {
 
     fn set_real_input_derivative(&mut self, r: u32, order: i32, v: f64) -> Result<(), String> {
         let k = input_index(r).ok_or_else(|| format!("value reference {r} is not an input"))?;
-        let bound =
-            |order: usize| INPUT_BOUNDS[k].0 * limits::ANGULAR_FREQUENCY.1.powi(order as i32);
-        let (slot, v) = bounded_input_derivative(order, 3, v, bound)?;
+        let (slot, v) = bounded_input_derivative(order, 3, v, |n| derivative_bound(k, n))?;
         self.settings.input_derivatives[k][slot] = v;
         Ok(())
     }
@@ -726,43 +723,15 @@ impl SlaveModel for FrictionWedge {
         if self.sim.is_none() {
             return Ok(());
         }
-        let o = &self.outputs;
-        let reals = [
-            o.bolster_displacement,
-            o.bolster_velocity,
-            o.bolster_acceleration,
-            o.excitation_displacement,
-            o.excitation_velocity,
-            o.excitation_acceleration,
-            o.wedge_vertical_displacement,
-            o.wedge_horizontal_displacement,
-            o.forces.normal_side_frame,
-            o.forces.friction_side_frame,
-            o.forces.normal_bolster,
-            o.forces.friction_bolster,
-            o.force_on_side_frame,
-            o.friction_energy,
-            o.isolation_rate,
-            o.isolation_rate_with_offset,
-        ];
-        // The absolute outputs are sums of these: finite when their sums are.
-        let sums = (o.excitation_displacement + o.bolster_displacement)
-            + (o.excitation_velocity + o.bolster_velocity)
-            + (o.excitation_acceleration + o.bolster_acceleration);
-        if reals.iter().all(|x| x.is_finite()) && sums.is_finite() {
-            return Ok(());
-        }
-        // The slow path names the output.
-        for v in INFO.variables {
-            if v.causality == C::Output {
-                if let Some(x) = Self::real_output(o, v.value_reference) {
-                    if !x.is_finite() {
-                        return Err(format!("output {} would be {x}", v.name));
-                    }
+        // The cached outputs, without the copies of `get_real`.
+        for v in INFO.variables.iter().filter(|v| v.causality == C::Output) {
+            if let Some(x) = Self::real_output(&self.outputs, v.value_reference) {
+                if !x.is_finite() {
+                    return Err(format!("output {} would be {x}", v.name));
                 }
             }
         }
-        Err("an output would not be finite".into())
+        Ok(())
     }
 
     fn save(&self) -> Vec<u8> {

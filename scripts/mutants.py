@@ -1,0 +1,155 @@
+"""A mutation run: applies one-line mutations of the product, one at a time, and runs the tests
+that should catch each. A surviving mutant of the solver, the model, the FMU adapter or the FMI
+layer gets a test or a written reason (`reason` below).
+
+    scripts/mutants [--only NAME ...] [--list]
+
+Works in a temporary git worktree of HEAD with its own target directory, so the checkout is
+never touched; about 3 minutes per mutant here (a release build of the FMUs and the tests).
+Prints one line per mutant and a summary: caught / survived (with reason) / survived.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@dataclass(frozen=True)
+class Mutant:
+    name: str
+    path: str
+    old: str
+    new: str
+    #: "rust": cargo tests only; "fmu": also rebuild the FMUs and run pytest (without the wagon);
+    #: "vehicle": also the wagon tests.
+    scope: str = "fmu"
+    #: Why a survivor is acceptable (an equivalent mutant, an unreachable guard); empty: none.
+    reason: str = ""
+
+
+MUTANTS = [
+    Mutant("rollback-after-refused-step", "crates/fmi2-slave/src/instance.rs",
+           "                self.model = before;\n                self.error(F,",
+           "                let _ = before;\n                self.error(F,"),
+    Mutant("tie-break-at-contact-loss", "src/solver/simulator.rs",
+           "if up[0].abs() >= down[0].abs() {", "if up[0].abs() < down[0].abs() {", "rust"),
+    Mutant("warnings-dropped-with-event-logging", "crates/fmi2-slave/src/logging.rs",
+           "LogCategory::Warning => self.warnings,",
+           "LogCategory::Warning => self.warnings && !self.events,"),
+    Mutant("root-tolerance-raised", "src/solver/events.rs",
+           "const ROOT_TOLERANCE: f64 = 1e-14;", "const ROOT_TOLERANCE: f64 = 1e-9;"),
+    Mutant("friction-sign-in-balance", "src/model/contact.rs",
+           "    let ms = pat.side_frame_sliding_sign * p.friction_coefficient_wedge_side_frame;\n"
+           "    let mub = pat.bolster_sliding_sign * p.friction_coefficient_wedge_bolster;\n"
+           "    // Column force",
+           "    let ms = -pat.side_frame_sliding_sign * p.friction_coefficient_wedge_side_frame;\n"
+           "    let mub = pat.bolster_sliding_sign * p.friction_coefficient_wedge_bolster;\n"
+           "    // Column force", "rust"),
+    Mutant("length-limit-lifted", "src/model/limits.rs",
+           "pub const MAX_LENGTH: f64 = 1e3;", "pub const MAX_LENGTH: f64 = 1e300;"),
+    Mutant("event-bound-lifted", "src/solver/simulator.rs",
+           "const EVENTS_PER_ADVANCE: f64 = 256.0;", "const EVENTS_PER_ADVANCE: f64 = 1e12;",
+           reason="a guard: no motion within the limits reaches the bound (it only stops a "
+                  "Zeno or precision-lost motion, which valid input cannot produce)"),
+    Mutant("input-derivatives-kept-after-step", "src/fmu.rs",
+           "        self.settings.input_derivatives = [[0.0; 3]; 4];\n        self.refresh_outputs();",
+           "        self.refresh_outputs();"),
+    Mutant("outputs-not-checked-after-set", "crates/fmi2-slave/src/instance.rs",
+           "        if self.state != MachineState::StepComplete {\n            return Ok(());",
+           "        if self.state == self.state {\n            return Ok(());",
+           reason="no input within the limits makes an output non-finite at once: the check is "
+                  "the last line of defence behind the input bounds"),
+    Mutant("null-logger-accepted", "crates/fmi2-slave/src/exports.rs",
+           "        if logger_fn.is_none() {\n            return std::ptr::null_mut();",
+           "        if logger_fn.is_none() && false {\n            return std::ptr::null_mut();"),
+    Mutant("crc-ignored", "crates/fmi2-slave/src/state_blob.rs",
+           "if crc32fast::hash(body) != crc {", "if crc32fast::hash(body) == crc && false {"),
+    Mutant("period-counted-twice", "src/solver/simulator.rs",
+           "self.state.completed_periods += 1;", "self.state.completed_periods += 2;"),
+    Mutant("gravity-sign-car-body", "crates/vehicle/src/car_body.rs",
+           "a[(1, ONE)] -= params.gravity;", "a[(1, ONE)] += params.gravity;", "vehicle"),
+    Mutant("communication-point-tolerance", "crates/fmi2-slave/src/instance.rs",
+           "(tc - t).abs() > 1e-9 * t.abs().max(1.0)", "(tc - t).abs() > 1e-3 * t.abs().max(1.0)"),
+]
+
+
+def run(cmd, cwd, env, log):
+    log.write(f"$ {' '.join(cmd)}\n")
+    log.flush()
+    return subprocess.run(cmd, cwd=cwd, env=env, stdout=log, stderr=subprocess.STDOUT).returncode
+
+
+def try_mutant(m: Mutant, work: Path, env, log) -> str:
+    target = work / m.path
+    text = target.read_text()
+    if text.count(m.old) != 1:
+        return "stale (the original text is not found exactly once)"
+    target.write_text(text.replace(m.old, m.new))
+    try:
+        if run(["cargo", "build", "--release", "--workspace", "-q"], work, env, log) != 0:
+            return "did not build"
+        rust = ["cargo", "test", "--release", "--workspace", "-q"]
+        if m.scope == "rust":
+            return "caught" if run(rust, work, env, log) != 0 else "survived"
+        if run(["scripts/build-fmu", "--skip-windows"], work, env, log) != 0:
+            return "did not build"
+        if run(rust, work, env, log) != 0:
+            return "caught"
+        py = [str(ROOT / ".venv" / "bin" / "python"), "-m", "pytest", "-q", "-x",
+              "-p", "no:cacheprovider", "tests/python"]
+        if m.scope != "vehicle":
+            py.append("--ignore=tests/python/test_vehicle.py")
+        return "caught" if run(py, work, env, log) != 0 else "survived"
+    finally:
+        target.write_text(text)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--only", nargs="*", help="mutant names")
+    ap.add_argument("--list", action="store_true")
+    args = ap.parse_args()
+    chosen = [m for m in MUTANTS if not args.only or m.name in args.only]
+    if args.list:
+        for m in chosen:
+            print(f"{m.name:40} {m.path}")
+        return 0
+    with tempfile.TemporaryDirectory(prefix="fw-mutants-") as tmp:
+        work = Path(tmp) / "tree"
+        subprocess.run(["git", "worktree", "add", "--detach", "-q", str(work), "HEAD"],
+                       cwd=ROOT, check=True)
+        env = dict(os.environ, CARGO_TARGET_DIR=str(work / "target"))
+        log_path = ROOT / "target" / "mutants.log"
+        log_path.parent.mkdir(exist_ok=True)
+        counts = {"caught": 0, "survived (reason)": 0, "survived": 0, "other": 0}
+        try:
+            with open(log_path, "w") as log:
+                for m in chosen:
+                    t0 = time.monotonic()
+                    log.write(f"\n=== {m.name}\n")
+                    verdict = try_mutant(m, work, env, log)
+                    if verdict == "survived" and m.reason:
+                        verdict = "survived (reason)"
+                    counts[verdict if verdict in counts else "other"] += 1
+                    note = f"  [{m.reason}]" if verdict == "survived (reason)" else ""
+                    print(f"{verdict:18} {m.name:40} {time.monotonic() - t0:6.0f} s{note}",
+                          flush=True)
+        finally:
+            subprocess.run(["git", "worktree", "remove", "--force", str(work)], cwd=ROOT)
+        print(f"mutants: {len(chosen)}; caught {counts['caught']}, survived with a written "
+              f"reason {counts['survived (reason)']}, survived {counts['survived']}, "
+              f"other {counts['other']} (log: {log_path})")
+        return 1 if counts["survived"] or counts["other"] else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -4,7 +4,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use fmi2_slave::model_description;
-use fmi2_slave::variables::{Causality, Kind};
+use fmi2_slave::variables::{Causality, Kind, ModelInfo, Variable};
 use friction_wedge::fmu::{INFO, VARIABLES};
 use friction_wedge::model::Parameters;
 
@@ -128,14 +128,56 @@ fn readme_lists_every_variable() {
     }
 }
 
+/// A change of the variable table.
+type Edit = dyn Fn(&mut Vec<Variable>);
+
+/// `INFO` with its variable table changed by `edit` (a leaked copy: the table is `'static`).
+fn with_variables(edit: &Edit) -> ModelInfo {
+    let mut vars = VARIABLES.to_vec();
+    edit(&mut vars);
+    let mut other = INFO;
+    other.variables = Box::leak(vars.into_boxed_slice());
+    other
+}
+
 #[test]
-fn guid_changes_with_the_interface() {
+fn guid_changes_with_the_version_and_with_the_variable_table() {
     let g = model_description::guid(&INFO);
     assert!(
         g.starts_with('{') && g.ends_with('}') && g.len() == 38,
         "{g}"
     );
+    // An unchanged copy of the table gives the same GUID (the GUID is a function of it).
+    assert_eq!(model_description::guid(&with_variables(&|_| {})), g);
     let mut other = INFO;
     other.version = "0.0.0-other";
-    assert_ne!(model_description::guid(&other), g);
+    assert_ne!(model_description::guid(&other), g, "version");
+    fn input(v: &&mut Variable) -> bool {
+        v.name == "bolster_external_force"
+    }
+    let edits: [(&str, &Edit); 5] = [
+        ("a renamed input", &|vars| {
+            vars.iter_mut().find(input).unwrap().name = "bolster_external_load";
+        }),
+        ("an input turned into a parameter", &|vars| {
+            vars.iter_mut().find(input).unwrap().causality = Causality::Parameter;
+        }),
+        ("a changed value reference", &|vars| {
+            vars.last_mut().unwrap().value_reference += 1;
+        }),
+        ("a changed start value", &|vars| {
+            let v = vars.iter_mut().find(|v| v.name == "wedge_mass").unwrap();
+            v.kind = Kind::Real(Some(0.18));
+        }),
+        ("a removed variable", &|vars| {
+            vars.pop();
+        }),
+    ];
+    for (what, edit) in edits {
+        assert_ne!(
+            model_description::guid(&with_variables(edit)),
+            g,
+            "GUID unchanged after {what}"
+        );
+    }
 }

@@ -906,23 +906,16 @@ fn first_zero_tangencies_and_no_root() {
 }
 
 #[test]
-/// By design (events.rs): a guard that stays within rounding of zero for 100 000 certified
-/// steps (here a fourth-order near-tangency at 1e-20) is reported as a zero, at a point where
-/// it is indeed within rounding of zero.
-fn first_zero_treats_an_endless_near_tangency_as_a_zero_within_rounding() {
+/// A strictly positive guard with a fourth-order near-tangency (a minimum of 1e-20 or 1e-24,
+/// or a (1 - cos)² bump over 1e-22) has no zero, and the certified search says so: no zero is
+/// reported (a reported zero would be a spurious event at a grazing).
+fn first_zero_certifies_positive_fourth_order_near_tangencies() {
     for c in [1e-20, 1e-24] {
         let g = |s: f64| {
             let x = s - 0.4;
             [x.powi(4) + c, 4.0 * x.powi(3), 12.0 * x * x]
         };
-        let r = first_zero(g, 1.0, 12.0, 24.0);
-        if let Some(r) = r {
-            assert!(
-                g(r)[0] < 1e-18,
-                "(s - 0.4)^4 + {c:e}: g({r}) = {:e}",
-                g(r)[0]
-            );
-        }
+        assert_eq!(first_zero(g, 1.0, 12.0, 24.0), None, "(s - 0.4)^4 + {c:e}");
     }
     // (1 - cos(s - 1/2))² + 1e-22: a positive bump of order 4.
     let g = |s: f64| {
@@ -934,9 +927,21 @@ fn first_zero_treats_an_endless_near_tangency_as_a_zero_within_rounding() {
             2.0 * (x.sin().powi(2) + u * x.cos()),
         ]
     };
-    if let Some(r) = first_zero(g, 1.0, 10.0, 10.0) {
-        assert!(g(r)[0] < 1e-18, "bump: g({r}) = {:e}", g(r)[0]);
-    }
+    assert_eq!(first_zero(g, 1.0, 10.0, 10.0), None, "bump");
+}
+
+#[test]
+/// By design (events.rs, after `MAX_ITERATIONS`): a guard that stays within rounding of zero
+/// for 100 000 certified steps is reported as a zero, at a point where it is within rounding
+/// of zero. A flat 1e-26 with bounds M2 = M3 = 1: each certified step is only about
+/// (6 g / M3)^(1/3) = 4e-9 long (above the 1e-14 root tolerance, so the search neither stops
+/// at once nor certifies the window), so the 100 000 steps end near 4e-4, far inside h = 1.
+fn first_zero_reports_a_guard_within_rounding_of_zero_for_100000_steps_as_a_zero() {
+    let g = |_s: f64| [1e-26, 0.0, 0.0];
+    let r = first_zero(g, 1.0, 1.0, 1.0)
+        .unwrap_or_else(|| panic!("a guard at 1e-26 for 100 000 steps: reported as no zero"));
+    assert!(r > 1e-5 && r < 1e-2, "reported at {r:e}");
+    assert!(g(r)[0] < 1e-18);
 }
 
 proptest! {
@@ -1461,17 +1466,17 @@ fn no_stick_at_7hz_40mm_in_steady_state() {
 }
 
 #[test]
-fn about_340_events_in_10s_at_7hz() {
+/// The count is an independent reference: tests/python/test_events.py
+/// (`test_every_event_of_10_s_at_7hz_is_the_independent_chain`) integrates this case piece
+/// by piece in closed form (fwtools.PiecewiseExact, written from docs/model.md, not from this
+/// code), and its 339 events equal the FMU's one by one (kinds, modes, times to 5e-14 s).
+fn the_339_events_of_10s_at_7hz_are_ordered_and_alternate() {
     let mut sim = simulator(Parameters::default(), 0.015, 7.0);
     let initially_stuck = u64::from(sim.state().mode == Mode::Stick);
     let events = advance(&mut sim, 10.0);
     eprintln!("7 Hz, 15 mm, 10 s: {} events", events.len());
     assert_eq!(events.len() as u64, sim.state().event_count);
-    assert!(
-        (320..=360).contains(&events.len()),
-        "{} events",
-        events.len()
-    );
+    assert_eq!(events.len(), 339, "the independent chain has 339 events");
     // Events are strictly ordered in time, and stick/slide alternate consistently.
     for w in events.windows(2) {
         assert!(w[1].time > w[0].time, "{:?}", w);
@@ -1500,26 +1505,21 @@ fn step_independence_1ms_vs_one_call() {
         assert_eq!(a.event_count, b.event_count);
         assert_eq!(a.stick_count, b.stick_count);
         assert_eq!(ev_one.len(), ev_stepped.len());
+        // Each event is located to ROOT_TOLERANCE = 1e-14 s from wherever its search started,
+        // so two runs may differ by twice that. Measured (commit cfd4a0d, 2026-12-16,
+        // 5 Hz / 7 Hz): event times 0 / 2.2e-16 s, event Y_b 0 / 8.7e-19 m, final Y_b 0 /
+        // 1.0e-17 m, v 0 / 4.3e-16 m/s, friction energy 6.1e-16 / 1.3e-15 J.
         for (x, y) in ev_one.iter().zip(&ev_stepped) {
             assert_eq!((x.from, x.to, x.kind), (y.from, y.to, y.kind));
-            assert!((x.time - y.time).abs() < 1e-12, "{x:?} vs {y:?}");
-            assert!((x.bolster_displacement - y.bolster_displacement).abs() < 1e-12 * 1e-2);
+            assert!((x.time - y.time).abs() <= 2e-14, "{x:?} vs {y:?}");
+            assert!((x.bolster_displacement - y.bolster_displacement).abs() <= 1e-15);
         }
-        assert_close(
-            "y",
-            a.bolster_displacement,
-            b.bolster_displacement,
-            1e-12,
-            1e-2,
-        );
-        assert_close("v", a.bolster_velocity, b.bolster_velocity, 1e-12, 1.0);
-        assert_close(
-            "friction energy",
-            a.friction_energy,
-            b.friction_energy,
-            1e-12,
-            a.friction_energy,
-        );
+        let dy = (a.bolster_displacement - b.bolster_displacement).abs();
+        let dv = (a.bolster_velocity - b.bolster_velocity).abs();
+        let de = (a.friction_energy - b.friction_energy).abs();
+        assert!(dy <= 1e-15, "{frequency} Hz: |ΔY_b| = {dy:e} m");
+        assert!(dv <= 1e-13, "{frequency} Hz: |Δv| = {dv:e} m/s");
+        assert!(de <= 5e-14, "{frequency} Hz: |ΔE_f| = {de:e} J");
     }
 }
 
@@ -1732,29 +1732,72 @@ fn friction_energy_decreases_only_while_contact_is_lost() {
 // ---------------------------------------------------------------------------------------------
 // 9. the paper's RK4
 
-#[test]
-fn paper_rk4_agrees_to_first_order_only() {
+/// The largest |ΔY_b| between the paper's RK4 and the exact solver at the 1 ms points of 1 s
+/// (15 mm, `frequency`), the RK4 advanced on a grid of `h` (< 0.001/ω0: its step is then h).
+fn rk4_error(frequency: f64, h: f64) -> f64 {
     let p = Parameters::default();
-    let mut exact = simulator(p, 0.015, 5.0);
     let rk4_options = SolverOptions {
         method: Method::PaperRk4,
         ..SolverOptions::default()
     };
-    let mut rk4 = Simulator::new(p, harmonic(0.015, 5.0), rk4_options, 0.0, 0.0).unwrap();
+    let per_ms = (1e-3 / h).round() as usize;
+    let mut exact = simulator(p, 0.015, frequency);
+    let mut rk4 = Simulator::new(p, harmonic(0.015, frequency), rk4_options, 0.0, 0.0).unwrap();
     let mut max_diff = 0.0f64;
-    for i in 1..=1000 {
-        let t = i as f64 * 1e-3;
-        advance(&mut exact, t);
+    for i in 1..=1000 * per_ms {
+        let t = i as f64 * h;
         advance(&mut rk4, t);
-        let d = (exact.state().bolster_displacement - rk4.state().bolster_displacement).abs();
-        max_diff = max_diff.max(d);
+        if i % per_ms == 0 {
+            advance(&mut exact, t);
+            let d = exact.state().bolster_displacement - rk4.state().bolster_displacement;
+            max_diff = max_diff.max(d.abs());
+        }
     }
-    eprintln!("RK4 vs exact at 5 Hz over 1 s: max |ΔY_b| = {max_diff:e} m");
-    assert!(max_diff < 1e-4, "RK4 differs by {max_diff:e} m");
-    assert!(
-        max_diff > 1e-12,
-        "RK4 agrees to {max_diff:e} m: not first order at events?"
-    );
+    max_diff
+}
+
+#[test]
+/// The paper's RK4 (`solver_method = 1`) sets the velocity to 0 at the end of the step in
+/// which it changes sign (docs/model.md §7). Its step is the largest that divides the span
+/// between two `advance_to` targets into pieces of at most 0.001/ω0 = 1.17e-5 s, so on grids
+/// finer than that its step is the grid step h = 8, 4, 2, 1 µs. Between events it is fourth
+/// order ((ωh)^4 ~ 1e-12, negligible), so the error is made at the events:
+/// - a velocity zero where the slide reverses restarts the new slide up to h late from rest,
+///   while the true motion already has a velocity a·h: first order (7 Hz, 12 Hz);
+/// - where every velocity zero ends in a stick (5 Hz, sticks at peaks and troughs), the
+///   position frozen at the step end is off by (a h)·h/2 only, and a stick ends at a step
+///   start up to h late but from rest with zero acceleration: second order.
+///
+/// Measured (commit cfd4a0d, 2026-12-16), fitted orders over h = 8…1 µs: 0.968 (7 Hz,
+/// 1.3e-6 … 1.7e-7 m), 0.997 (12 Hz, 8.2e-5 … 9.9e-6 m), 2.027 (5 Hz, 1.9e-10 … 3.0e-12 m).
+fn paper_rk4_converges_with_order_one_at_reversals_and_two_at_sticks() {
+    let steps: [f64; 4] = [8e-6, 4e-6, 2e-6, 1e-6];
+    for (frequency, order) in [(7.0, 1.0), (12.0, 1.0), (5.0, 2.0)] {
+        let errors: Vec<f64> = steps.iter().map(|&h| rk4_error(frequency, h)).collect();
+        // Least-squares slope of ln(error) against ln(h).
+        let x: Vec<f64> = steps.iter().map(|h| h.ln()).collect();
+        let y: Vec<f64> = errors.iter().map(|e| e.ln()).collect();
+        let (mx, my) = (x.iter().sum::<f64>() / 4.0, y.iter().sum::<f64>() / 4.0);
+        let slope = x
+            .iter()
+            .zip(&y)
+            .map(|(a, b)| (a - mx) * (b - my))
+            .sum::<f64>()
+            / x.iter().map(|a| (a - mx).powi(2)).sum::<f64>();
+        let shown: Vec<String> = errors.iter().map(|e| format!("{e:.3e}")).collect();
+        eprintln!(
+            "RK4 vs exact, {frequency} Hz, 1 s, h = 8, 4, 2, 1 µs: max |ΔY_b| = {shown:?} m, \
+             fitted order {slope:.3}"
+        );
+        assert!(
+            (slope - order).abs() < 0.25,
+            "{frequency} Hz: fitted order {slope:.3}, expected {order}: {shown:?}"
+        );
+        assert!(
+            errors[3] > 1e-13,
+            "{frequency} Hz: {shown:?} is rounding, not RK4 error"
+        );
+    }
 }
 
 // ---------------------------------------------------------------------------------------------

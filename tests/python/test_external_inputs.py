@@ -6,7 +6,9 @@
 * the inputs are polynomials over the step (pass-through outputs) and held without derivatives;
 * a constant ``bolster_external_force`` without friction: the hand-derived static equilibrium
   (position, contact forces, force on the side frame) and the period of the free oscillation
-  about it.
+  about it;
+* contact loss under the inputs (``contact_loss_action = 1``): fmi2Discard at the time the
+  closed-form slide's normal force reaches zero.
 
 Run with ``pytest -s`` to see the measured orders and numbers.
 """
@@ -18,7 +20,10 @@ import math
 import numpy as np
 import pytest
 
-from fwtools import DEFAULTS, FRICTIONLESS, Slave
+from fmpy.fmi2 import fmi2DoStepStatus, fmi2LastSuccessfulTime, fmi2Terminated
+
+from fwtools import (DEFAULTS, FRICTIONLESS, FMICallException, PiecewiseExact, Reference,
+                     Slave, first_root)
 
 A = 0.015  # m, amplitude of Y_s = A cos(w t)
 F_EXC = 12.0  # Hz: Table 1 at 15 mm never sticks here (stick_count stays 0)
@@ -323,3 +328,114 @@ def test_absolute_bolster_output_derivatives_are_exact(new_slave):
         assert d1 == pytest.approx(s.get("bolster_absolute_velocity"), rel=1e-14, abs=1e-17)
         assert d2 == pytest.approx(s.get("bolster_absolute_acceleration"), rel=1e-12, abs=1e-12)
         assert dv == pytest.approx(d2, rel=1e-14, abs=1e-15)
+
+
+# -- contact loss under external inputs (contact_loss_action = 1) ------------------------------
+
+NORMAL = ["normal_force_wedge_side_frame", "normal_force_wedge_bolster"]
+DISCARD = 2
+
+
+def step_until_discard(s, t0, h, before_step=None, max_steps=200):
+    """Steps of h from t0 until one ends in fmi2Discard; returns that step's start time."""
+    for k in range(max_steps):
+        t = t0 + k * h
+        if before_step is not None:
+            before_step(s, t)
+        try:
+            s.fmu.doStep(t, h)
+        except FMICallException as e:
+            assert e.status == DISCARD
+            return t
+    raise AssertionError(f"no discard within {max_steps} steps")
+
+
+@pytest.mark.parametrize("inputs, first_lost", [
+    (dict(bolster_external_force=40.0), "normal_force_wedge_bolster"),
+    (dict(side_frame_acceleration=-60.0), "normal_force_wedge_side_frame"),
+], ids=["upward-force", "side-frame-falling"])
+def test_contact_loss_under_external_inputs_is_discarded_at_the_closed_form_time(
+        new_slave, inputs, first_lost):
+    """Table 1, stuck at Y_b = -1 mm inside the band; at t_c = 10 ms the host sets a big
+    upward force on the bolster (or a downward side-frame acceleration, q = g - 60 m/s^2):
+    the band rule starts a slide up from rest (a+ > 0), and on its closed form (fwtools.Slide,
+    constant forcing) a normal force of the corrected eq 3 (fwtools.SlidingLaw) falls through
+    zero before the velocity does. With contact_loss_action = 1 the step that holds that
+    time ends in fmi2Discard, and fmi2LastSuccessfulTime is that time (to the root tolerance,
+    like every event: see test_events.py); the outputs are the state there, with the lost
+    normal force 0."""
+    y0, tc, h = -1e-3, 0.01, 1e-3
+    s = new_slave().init(excitation_source=1, contact_loss_action=1,
+                         initial_bolster_displacement=y0)
+    s.run(tc, h)
+    assert s.get("sticking") and min(s.sample(NORMAL).values()) > 0
+    s.set(**inputs)
+    assert s.get("sliding_direction") == 1
+
+    ref = Reference()
+    chain = PiecewiseExact(ref, force=inputs.get("bolster_external_force", 0.0),
+                           base_acceleration=inputs.get("side_frame_acceleration", 0.0))
+    assert chain.decide(y0, tc) == 1
+    slide, law = chain.slide(1, tc, y0), ref.sliding_law(1)
+    q = ref.p["gravity"] + inputs.get("side_frame_acceleration", 0.0)
+
+    def normal(i):
+        def fun(ts):
+            return np.array([law.normal_forces(slide.y(t), slide.a(t), q)[i] for t in ts])
+        return fun, lambda ts: (fun(ts + 1e-7) - fun(ts - 1e-7)) / 2e-7
+
+    t_zero = {name: first_root(*normal(i), tc, tc + 0.1, 1e-4) for i, name in enumerate(NORMAL)}
+    t_velocity_zero = first_root(slide.v, slide.a, tc, tc + 0.1, 1e-4)
+    t_loss = t_zero[first_lost]
+    assert all(t_loss < t for n, t in t_zero.items() if n != first_lost)
+    assert t_loss < t_velocity_zero  # still in the closed-form slide
+
+    t_step = step_until_discard(s, tc, h)
+    lst = s.fmu.getRealStatus(fmi2LastSuccessfulTime)
+    print(f"\n{inputs}: discarded step [{t_step:.3f}, {t_step + h:.3f}] s, "
+          f"lastSuccessfulTime {lst!r} s, closed form {t_loss!r} s, diff {lst - t_loss:.1e} s")
+    assert t_step < lst < t_step + h
+    assert abs(lst - t_loss) <= 5e-14
+    assert s.fmu.getBooleanStatus(fmi2Terminated) is True
+    assert s.fmu.getStatus(fmi2DoStepStatus) == DISCARD
+    assert any("fmi2Discard" in m for m in s.warnings())
+    o = s.sample(NORMAL + ["bolster_displacement"])
+    # |dN/dt| is about 1e3 N/s: 1e-14 s is 1e-11 N
+    assert abs(o[first_lost]) <= 1e-10
+    assert min(v for n, v in o.items() if n in NORMAL and n != first_lost) > 0.01
+    assert o["bolster_displacement"] == pytest.approx(float(slide.y(np.array([lst]))[0]),
+                                                      rel=1e-12)
+
+
+def test_contact_loss_under_a_force_ramp_is_where_the_normal_force_crosses_zero(new_slave):
+    """A force ramp F = c (t - t_c) given exactly (value and first derivative each step):
+    fmi2Discard, fmi2LastSuccessfulTime inside the discarded step with the lost normal force 0
+    there, and an instance that goes on (contact_loss_action = 0) with the same inputs has
+    contact 1e-9 s before that time and has lost it 1e-9 s after."""
+    y0, tc, h, c = -1e-3, 0.01, 1e-3, 2000.0
+
+    def ramp(s, t):
+        vr = s.vr("bolster_external_force")
+        s.fmu.setReal([vr], [c * (t - tc)])
+        s.fmu.setRealInputDerivatives([vr], [1], [c])
+
+    params = dict(excitation_source=1, initial_bolster_displacement=y0)
+    s = new_slave().init(contact_loss_action=1, **params)
+    s.run(tc, h)
+    t_step = step_until_discard(s, tc, h, before_step=ramp)
+    lst = s.fmu.getRealStatus(fmi2LastSuccessfulTime)
+    print(f"\nramp {c} N/s from {tc} s: discarded step from {t_step:.3f} s, "
+          f"lastSuccessfulTime {lst!r} s, normal forces there {s.sample(NORMAL)}")
+    assert t_step < lst < t_step + h
+    assert min(s.sample(NORMAL).values()) == pytest.approx(0.0, abs=1e-10)
+
+    go = new_slave(name="goes_on").init(**params)
+    go.run(tc, h)
+    go.run(t_step, h, before_step=ramp)
+    before = lst - 1e-9
+    ramp(go, t_step)
+    go.fmu.doStep(t_step, before - t_step)
+    assert min(go.sample(NORMAL).values()) > 0 and not go.get("contact_lost")
+    ramp(go, before)
+    go.fmu.doStep(before, 2e-9)
+    assert min(go.sample(NORMAL).values()) < 0 and go.get("contact_lost")

@@ -241,6 +241,60 @@ def test_second_output_derivative_of_the_excitation_to_1e_3(new_slave):
     assert np.max(np.abs(ddys - acc)) <= 1e-3 * scale
 
 
+#: The outputs whose derivatives are differences along the future trajectory (or, for the
+#: wedge displacements, Gamma times the bolster's exact jet; friction_energy's first: the
+#: friction power).
+NON_KINEMATIC = ["normal_force_wedge_side_frame", "friction_force_wedge_side_frame",
+                 "normal_force_wedge_bolster", "friction_force_wedge_bolster",
+                 "force_on_side_frame", "friction_energy", "wedge_vertical_displacement",
+                 "wedge_horizontal_displacement"]
+
+
+def test_output_derivatives_of_forces_energy_and_wedge_match_finite_differences(new_slave):
+    """fmi2GetRealOutputDerivatives of order 1 and 2 at six points in the middle of slides
+    (15 mm, 7 Hz, 0.1-0.6 s, each more than 5 ms from an event, found from logEvents) against
+    5-point central differences of the outputs sampled by stepping the FMU to t -+ delta,
+    t -+ 2 delta (delta = 0.1 ms: truncation (Omega delta)^4/30 ~ 3e-10 relative, rounding
+    below 1e-11). Measured (commit cfd4a0d, 2026-12-16): order 1 within 1e-9, order 2 within
+    1.1e-6 of the largest |reference| per output (the FMU's one-sided second difference); a
+    sign error or a factor 2 would be off by 1 or more."""
+    s = new_slave(logging_on=True)
+    s.fmu.setDebugLogging(True, ["logEvents"])
+    s.init()
+    s.run(0.6, 1e-3)
+    ev = s.events()
+    points = [0.5 * (a[0] + b[0]) for a, b in zip(ev, ev[1:])
+              if a[2] != "stick" and b[0] - a[0] > 0.01 and a[0] > 0.1]
+    assert len(points) == 6
+    delta = 1e-4
+    s = new_slave().init()
+    vrs = [s.vr(n) for n in NON_KINEMATIC]
+    fmu1, fmu2, ref1, ref2 = [], [], [], []
+    for tm in points:
+        t0 = tm - 2 * delta
+        while s.t + 1e-3 < t0:
+            s.step(1e-3)
+        values = []
+        for j in range(5):
+            s.fmu.doStep(s.t, t0 + j * delta - s.t)
+            s.t = t0 + j * delta
+            assert s.get("sliding_direction") != 0
+            values.append(np.array(s.fmu.getReal(vrs)))
+            if j == 2:
+                fmu1.append(s.fmu.getRealOutputDerivatives(vrs, [1] * len(vrs)))
+                fmu2.append(s.fmu.getRealOutputDerivatives(vrs, [2] * len(vrs)))
+        fm2, fm1, f0, f1, f2 = values
+        ref1.append((8 * (f1 - fm1) - (f2 - fm2)) / (12 * delta))
+        ref2.append((-f2 + 16 * f1 - 30 * f0 + 16 * fm1 - fm2) / (12 * delta ** 2))
+    for order, fmu, ref, tol in ((1, fmu1, ref1, 2e-8), (2, fmu2, ref2, 2e-5)):
+        fmu, ref = np.array(fmu), np.array(ref)
+        scale = np.max(np.abs(ref), axis=0)
+        assert np.all(scale > 0)
+        rel = np.max(np.abs(fmu - ref), axis=0) / scale
+        print(f"\norder {order}: " + ", ".join(f"{n} {r:.1e}" for n, r in zip(NON_KINEMATIC, rel)))
+        assert np.all(rel <= tol), dict(zip(NON_KINEMATIC, rel))
+
+
 def test_output_derivative_order_and_variable_are_checked(new_slave):
     s = new_slave().init()
     s.step(1e-3)

@@ -190,34 +190,74 @@ def test_normal_forces_and_coulomb_law(runs, f):
 
 # -- step-size independence, solver option --------------------------------------------------
 
+#: README: "1 ms and 50 ms steps agree to rounding". Measured over 2 s on the 50 ms grid
+#: (commit cfd4a0d, 2026-12-16): max |dY_b| = 1.8e-17 m at 5 Hz, 6.3e-17 m at 7 Hz,
+#: 3.6e-16 m at 10 Hz (1.7e-15 m at 12 Hz, with contact lost); max |dv| 2.7e-14 m/s,
+#: |dE_f| 8.0e-15 J at 10 Hz.
+#: The event times are located to 1e-14 s, so Y_b can differ by that times |v| (about
+#: 1e-14 m here) only where an event's error feeds through; the bounds sit a few times above
+#: what is measured, 1e5 below the previous 1e-10 m.
+STEP_INDEPENDENCE_Y = 1e-15  # m
+STEP_INDEPENDENCE_V = 1e-13  # m/s
+STEP_INDEPENDENCE_E = 5e-14  # J
+
+
 @pytest.mark.parametrize("f", [5.0, 7.0, 10.0])
-def test_step_size_independence(simulate, f):
+def test_1ms_and_50ms_steps_agree_to_rounding(simulate, f):
     rec = ["bolster_displacement", "bolster_velocity", "friction_energy", "stick_count"]
     fine = simulate(2.0, 1e-3, rec, every=50, excitation_frequency=f)
     coarse = simulate(2.0, 5e-2, rec, excitation_frequency=f)
     assert len(fine["time"]) == len(coarse["time"]) == 41
     np.testing.assert_allclose(fine["time"], coarse["time"], rtol=0, atol=1e-12)
-    assert np.max(np.abs(fine["bolster_displacement"] - coarse["bolster_displacement"])) <= 1e-10
-    assert np.max(np.abs(fine["bolster_velocity"] - coarse["bolster_velocity"])) <= 1e-8
-    assert np.max(np.abs(fine["friction_energy"] - coarse["friction_energy"])) <= 1e-9
+    dy = np.max(np.abs(fine["bolster_displacement"] - coarse["bolster_displacement"]))
+    dv = np.max(np.abs(fine["bolster_velocity"] - coarse["bolster_velocity"]))
+    de = np.max(np.abs(fine["friction_energy"] - coarse["friction_energy"]))
+    print(f"\n{f} Hz, 1 ms vs 50 ms: max |dY_b| = {dy:.2e} m, |dv| = {dv:.2e} m/s, "
+          f"|dE_f| = {de:.2e} J")
+    assert dy <= STEP_INDEPENDENCE_Y
+    assert dv <= STEP_INDEPENDENCE_V
+    assert de <= STEP_INDEPENDENCE_E
     assert np.array_equal(fine["stick_count"], coarse["stick_count"])
 
 
 def test_one_step_over_the_whole_experiment(simulate):
     one = simulate(2.0, 2.0, ["bolster_displacement", "stick_count"])
     fine = simulate(2.0, 1e-3, ["bolster_displacement", "stick_count"], every=2000)
-    assert abs(one["bolster_displacement"][-1] - fine["bolster_displacement"][-1]) <= 1e-10
+    # measured 3.5e-18 m (commit cfd4a0d, 2026-12-16)
+    assert abs(one["bolster_displacement"][-1] - fine["bolster_displacement"][-1]) \
+        <= STEP_INDEPENDENCE_Y
     assert one["stick_count"][-1] == fine["stick_count"][-1]
 
 
-def test_paper_rk4_is_close_to_the_exact_solver(simulate):
-    rec = ["bolster_displacement", "stick_count"]
-    exact = simulate(2.0, 1e-3, rec, excitation_frequency=5.0)
-    rk4 = simulate(2.0, 1e-3, rec, excitation_frequency=5.0, solver_method=1)
-    dy = np.abs(exact["bolster_displacement"] - rk4["bolster_displacement"])
-    assert dy.max() <= 1e-5
-    assert dy.max() > 0.0  # a different method, not the same code path
-    assert exact["stick_count"][-1] == rk4["stick_count"][-1]
+def test_paper_rk4_converges_to_the_exact_solver_with_order_two_at_5hz(simulate, new_slave):
+    """solver_method = 1 is the paper's RK4: its step is the communication step when that is
+    below 0.001/omega0 = 11.7 us, and at 5 Hz (every velocity zero ends in a stick) its
+    error is second order in that step: a stick freezes the position where the velocity is
+    about a h, off by a h^2/2, and a stick ends at most h late but from rest with zero
+    acceleration. (Reversals make it first order: tests/physics.rs,
+    paper_rk4_converges_with_order_one_at_reversals_and_two_at_sticks, 7 and 12 Hz, too long
+    for fmpy.) Measured (commit cfd4a0d, 2026-12-16), 0.5 s, max |dY_b| at the 1 ms points:
+    1.86e-10, 3.70e-11, 1.02e-11 m for h = 8, 4, 2 us, fitted order 2.09."""
+    t_end = 0.5
+    exact = simulate(t_end, 1e-3, ["bolster_displacement", "stick_count"],
+                     excitation_frequency=5.0)
+    steps = [8e-6, 4e-6, 2e-6]
+    errors = []
+    for h in steps:
+        s = new_slave().init(excitation_frequency=5.0, solver_method=1)
+        per_ms, vr = int(round(1e-3 / h)), [s.vr("bolster_displacement")]
+        y = [s.fmu.getReal(vr)[0]]
+        for i in range(int(round(t_end / h))):
+            s.fmu.doStep(i * h, h)
+            if (i + 1) % per_ms == 0:
+                y.append(s.fmu.getReal(vr)[0])
+        errors.append(float(np.max(np.abs(np.array(y) - exact["bolster_displacement"]))))
+        assert s.get("stick_count") == exact["stick_count"][-1]
+    order = float(np.polyfit(np.log(steps), np.log(errors), 1)[0])
+    print("\nRK4 vs exact, 5 Hz: max |dY_b| = " + ", ".join(f"{e:.2e}" for e in errors)
+          + f" m for h = 8, 4, 2 us; fitted order {order:.2f}")
+    assert abs(order - 2.0) < 0.3
+    assert errors[-1] > 1e-13  # RK4's error, not rounding: a different method
 
 
 # -- isolation rate and periods --------------------------------------------------------------
@@ -249,7 +289,10 @@ def test_start_time_shift_by_one_period_gives_the_same_motion(simulate):
     T = 1 / 7.0
     a = simulate(1.0, 1e-3, ["bolster_displacement", "stick_count"])
     b = simulate(T + 1.0, 1e-3, ["bolster_displacement", "stick_count"], start_time=T)
-    assert np.max(np.abs(a["bolster_displacement"] - b["bolster_displacement"])) <= 1e-10
+    # measured 7.8e-17 m (commit cfd4a0d, 2026-12-16): the excitation's phase is rounded
+    # differently
+    assert np.max(np.abs(a["bolster_displacement"] - b["bolster_displacement"])) \
+        <= STEP_INDEPENDENCE_Y
     assert np.array_equal(a["stick_count"], b["stick_count"])
 
 
@@ -349,7 +392,9 @@ def test_variable_communication_steps(new_slave, simulate):
     while s.t < 2.0:
         s.step(min(float(rng.uniform(1e-4, 0.037)), 2.0 - s.t))
     assert abs(s.t - 2.0) < 1e-12
-    assert abs(s.get("bolster_displacement") - fixed["bolster_displacement"][-1]) <= 1e-10
+    # measured 3.5e-18 m (commit cfd4a0d, 2026-12-16)
+    assert abs(s.get("bolster_displacement") - fixed["bolster_displacement"][-1]) \
+        <= STEP_INDEPENDENCE_Y
     assert s.get("stick_count") == fixed["stick_count"][-1]
 
 

@@ -3,6 +3,7 @@ process, fmi2Reset."""
 
 from __future__ import annotations
 
+import math
 import subprocess
 import sys
 from ctypes import byref
@@ -164,7 +165,8 @@ def test_two_instances_are_independent(new_slave):
     assert both["a"] == solo["a"]
     ya = np.array([float.fromhex(x.split()[0]) for x in both["b"]])
     yb = np.array([float.fromhex(x.split()[0]) for x in solo["b"]])
-    assert np.max(np.abs(ya - yb)) <= 1e-10  # half steps: step-size independent, not bitwise
+    # half steps: step-size independent to rounding, not bitwise (measured 5.1e-17 m)
+    assert np.max(np.abs(ya - yb)) <= 1e-15
     assert solo["a"] != solo["b"]
 
 
@@ -210,3 +212,110 @@ def test_rollback_after_a_discarded_step(new_slave):
     s.fmu.freeFMUstate(state)
     s.fmu.doStep(0.05, (t_loss - 0.05) * (1 - 1e-9))  # up to just before the loss
     assert not s.get("contact_lost")
+
+
+# -- rollback with external inputs (docs/co-simulation.md, "Rollback for iterative masters") -
+
+INPUTS = ["side_frame_displacement", "side_frame_velocity", "side_frame_acceleration",
+          "bolster_external_force"]
+
+
+def all_outputs(s):
+    """Every output as exact values: Reals as float.hex, Integers, Booleans."""
+    names = [v.name for v in s.md.modelVariables if v.causality == "output"]
+    out = s.sample(names)
+    return tuple(float(x).hex() if s.vars[n].type == "Real" else x for n, x in out.items())
+
+
+def inputs_at(t, trial=0):
+    """Host inputs at t: the side frame A cos(w t) as Taylor data of order 3 (values and
+    derivatives 1-3), a car-body force F0 sin(w2 t) with derivatives 1-2; ``trial`` > 0
+    gives a master's wrong guesses (shifted values, other derivatives, and a third force
+    derivative that the final inputs do not set)."""
+    a, w, f0, w2 = 0.015, 2 * math.pi * 6.0, 4.0, 2 * math.pi * 3.0
+    c, s = math.cos(w * t), math.sin(w * t)
+    jet = [a * c, -a * w * s, -a * w * w * c, a * w ** 3 * s, a * w ** 4 * c, -a * w ** 5 * s]
+    force = [f0 * math.sin(w2 * t), f0 * w2 * math.cos(w2 * t), -f0 * w2 * w2 * math.sin(w2 * t)]
+    values = [jet[0], jet[1], jet[2], force[0]]
+    ders = [(i, j, jet[i + j]) for i in range(3) for j in (1, 2, 3)]
+    ders += [(3, 1, force[1]), (3, 2, force[2])]
+    if trial:
+        values = [x + 0.5 * trial * (1 + abs(x)) for x in values]
+        values[2] += 20.0 * trial  # enough to change the stick/slip decisions
+        values[3] += 15.0 * trial
+        ders = [(i, j, -3.0 * trial * d) for i, j, d in ders] + [(3, 3, 1e5 * trial)]
+    return values, ders
+
+
+def set_inputs(s, values, ders):
+    vrs = [s.vr(n) for n in INPUTS]
+    s.fmu.setReal(vrs, values)
+    s.fmu.setRealInputDerivatives([vrs[i] for i, _, _ in ders], [j for _, j, _ in ders],
+                                  [d for _, _, d in ders])
+
+
+def test_rollback_with_trial_inputs_is_bitwise_the_run_with_the_final_inputs(new_slave):
+    """An iterative master: at each point save the state, step twice with wrong inputs and
+    derivatives (each followed by fmi2SetFMUstate), then step with the final ones. All
+    outputs after every step equal, bit for bit, those of a run that only ever saw the
+    final inputs (Table 1 friction, stick and slip, 300 steps of 1 ms)."""
+    h, n = 1e-3, 300
+    params = dict(excitation_source=1)
+    plain = new_slave(name="plain").init(**params)
+    iterated = new_slave(name="iterated").init(**params)
+    differs = 0
+    for k in range(n):
+        t = k * h
+        set_inputs(plain, *inputs_at(t))
+        plain.fmu.doStep(t, h)
+        state = iterated.fmu.getFMUstate()
+        for trial in (1, 2):
+            set_inputs(iterated, *inputs_at(t, trial))
+            iterated.fmu.doStep(t, h)
+            differs += all_outputs(iterated) != all_outputs(plain)
+            iterated.fmu.setFMUstate(state)
+        set_inputs(iterated, *inputs_at(t))
+        iterated.fmu.doStep(t, h)
+        iterated.fmu.freeFMUstate(state)
+        assert all_outputs(iterated) == all_outputs(plain), f"step {k}"
+    r = plain.sample(["stick_count", "sticking"])
+    assert r["stick_count"] >= 2  # stick and slip on the way
+    assert differs == 2 * n  # the trials really went elsewhere
+
+
+@pytest.mark.parametrize("trial_step", [False, True], ids=["set-only", "set-and-step"])
+def test_set_fmu_state_restores_the_inputs_and_their_pending_derivatives(new_slave, trial_step):
+    """Inputs X and derivatives D set, state saved, other inputs Y and derivatives E set (and
+    stepped with, for set-and-step), state restored: fmi2GetReal of the inputs gives X, the
+    outputs (direct feedthrough) are those of X, and the next step, without any set, is the
+    step with X and D: bit-identical to an instance that set X and D, and its pass-through
+    outputs are the cubic x + x' h + x'' h^2/2 + x''' h^3/6 of D."""
+    h, t0 = 1e-3, 0.05
+    runs = {}
+    for name in ("restored", "reference"):
+        s = new_slave(name=name).init(excitation_source=1)
+        for k in range(int(round(t0 / h))):
+            set_inputs(s, *inputs_at(k * h))
+            s.fmu.doStep(k * h, h)
+        runs[name] = s
+    s, ref = runs["restored"], runs["reference"]
+    x, d = inputs_at(t0)
+    set_inputs(ref, x, d)
+    set_inputs(s, x, d)
+    state = s.fmu.getFMUstate()
+    set_inputs(s, *inputs_at(t0, trial=1))
+    if trial_step:
+        s.fmu.doStep(t0, h)
+    s.fmu.setFMUstate(state)
+    s.fmu.freeFMUstate(state)
+    assert s.fmu.getReal([s.vr(n) for n in INPUTS]) == x
+    assert all_outputs(s) == all_outputs(ref)
+    s.fmu.doStep(t0, h)
+    ref.fmu.doStep(t0, h)
+    assert all_outputs(s) == all_outputs(ref)
+    passed = s.sample(["excitation_displacement", "excitation_velocity",
+                       "excitation_acceleration"])
+    for i, name in enumerate(passed):
+        d1, d2, d3 = (v for k, _, v in d if k == i)
+        expect = x[i] + d1 * h + d2 * h * h / 2 + d3 * h ** 3 / 6
+        assert passed[name] == pytest.approx(expect, rel=1e-14, abs=1e-18), name

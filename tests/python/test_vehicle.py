@@ -252,9 +252,13 @@ def test_wagon_momentum_balance_at_every_communication_point(fmus, master):
     assert err < 1e-9 * v.total_weight()
 
 
-def test_wagon_energy_balance_closes_with_the_iterative_master(wagon_runs):
+def test_wagon_energy_balance_closes_to_second_order_with_the_iterative_master(wagon_runs):
     """Energy of car body + four suspensions, plus friction and damping, equals the work of
-    the side frames; with the converged coupling the defect is small and shrinks with h."""
+    the side frames; with the converged coupling the defect shrinks like h^2 (as the
+    trapezoidal work integral on the communication grid in track_work does): halving h
+    divides it by about 4 (ratio > 3, order > 1.58). Measured (commit cfd4a0d, 2026-12-16, `pytest -s
+    tests/python/test_vehicle.py -k energy_balance`): 6.96e-6 and 1.74e-6 of the throughput
+    at 0.5 and 0.25 ms, ratio 4.0; the 1e-3 bound is a regression bound, not derived."""
     out = {}
     for h in (5e-4, 2.5e-4):
         defect, thr, d = balances(wagon_runs[("iterative", h)], h)
@@ -262,12 +266,17 @@ def test_wagon_energy_balance_closes_with_the_iterative_master(wagon_runs):
         print(f"\niterative h = {h * 1e3:.2f} ms: max |energy defect| / throughput = "
               f"{out[h]:.2e} (throughput {thr:.4g} J, friction {d[-1]:.4g} J)")
     assert out[2.5e-4] < 1e-3
-    assert out[2.5e-4] < out[5e-4]
+    assert out[5e-4] / out[2.5e-4] > 3.0
 
 
 def test_masters_converge_to_the_same_wagon_motion(wagon_runs):
     """jacobi-ext and Gauss-Seidel at 0.5 ms agree with the iterative master at 0.25 ms, and
-    jacobi-ext improves when h halves."""
+    jacobi-ext (first-order extrapolation through input derivatives: a coupling error of
+    second order, docs/vehicle.md) improves by more than 2.5 (order > 1.3) when h halves.
+    Measured (commit cfd4a0d, 2026-12-16, `pytest -s tests/python/test_vehicle.py -k
+    masters_converge`), max |dY_b| of 1.57e-3 m: iterative 0.5 ms 2.7e-8 m, Gauss-Seidel
+    0.5 ms 1.23e-5 m (0.8 %), jacobi-ext 1 ms 6.27e-5 m, 0.5 ms 1.29e-5 m (ratio 4.9). The
+    5 % and 10 % bounds are regression bounds, not derived."""
     ref = wagon_runs[("iterative", 2.5e-4)]
 
     def err(r, stride):
@@ -282,13 +291,17 @@ def test_masters_converge_to_the_same_wagon_motion(wagon_runs):
         print(f"\n{k}: max |dY_b| = {x:.2e} m of {scale:.2e} m")
     assert e[("iterative", 5e-4)] < 0.05 * scale
     assert e[("gauss-seidel", 5e-4)] < 0.1 * scale
-    assert e[("jacobi-ext", 5e-4)] < e[("jacobi-ext", 1e-3)]
+    assert e[("jacobi-ext", 1e-3)] / e[("jacobi-ext", 5e-4)] > 2.5
 
 
-def test_ssp_package_runs_in_fmpy_and_follows_the_reference(fmus, wagon_runs, tmp_path):
+def test_ssp_package_runs_in_fmpy_within_a_quarter_of_the_motion_of_the_iterative_master(
+        fmus, wagon_runs, tmp_path):
     """Wagon.ssp is read by fmpy.ssp and simulated (its Jacobi master, one-step delay, no input
     derivatives) at 0.25 ms; it follows our iterative master to within a quarter of the
-    motion (measured: 16 %; at 1 ms it diverges, docs/vehicle.md)."""
+    motion. There is no independent reference for the size of that coupling error (first
+    order in h; at 1 ms it diverges, docs/vehicle.md): the 25 % bound is a regression bound
+    over the value measured at commit cfd4a0d (2026-12-16), max |dY_b| = 2.54e-4 m of
+    1.57e-3 m (16.2 %), with `pytest -s tests/python/test_vehicle.py -k ssp`."""
     from fmpy.ssp.ssd import read_ssd
 
     path = vehicle_ssp.write_ssp(str(tmp_path / "Wagon.ssp"))

@@ -76,7 +76,13 @@ impl TrackParameters {
         ] {
             within(name, v, limits::LENGTH, "m")?;
         }
-        within("fade_in_distance", self.fade_in_distance, (0.0, 1e6), "m")?;
+        // Any finite fade-in works (a huge one means no irregularity within the run).
+        within(
+            "fade_in_distance",
+            self.fade_in_distance,
+            (0.0, f64::MAX),
+            "m",
+        )?;
         if !(1..=6).contains(&self.track_class) {
             return Err(format!(
                 "track_class = {} is invalid: FRA classes are 1..=6",

@@ -350,7 +350,8 @@ def test_car_body_refuses_huge_inputs_and_derivatives(companion):
     ("CarBody", "car_body_pitch_inertia", 1e300), ("CarBody", "initial_bounce_velocity", 1e300),
     ("CarBody", "car_body_mass", 1e-3),    # in range, but sqrt(2k/M) = 1.3e6 > 1e5 1/s
     ("TrackIrregularity", "speed", 1e300), ("TrackIrregularity", "shortest_wavelength", 1e-300),
-    ("TrackIrregularity", "fade_in_distance", float("inf"))])
+    ("TrackIrregularity", "fade_in_distance", float("inf")),
+    ("TrackIrregularity", "fade_in_distance", 5e-324)])
 def test_companion_huge_parameter_is_refused_unchanged_and_correctable(companion, ident, name,
                                                                        value):
     s = companion(ident)

@@ -145,9 +145,10 @@ pub type BodyState = [f64; 4];
 /// Each input as a polynomial over the coming step: value and time derivatives 1..=3.
 pub type InputJets = [[f64; 4]; 4];
 
-/// Largest |value| of a restored state's quantities: far beyond what valid parameters and
-/// inputs reach, far below where their squares overflow.
-const MAX_STATE: f64 = 1e100;
+/// Largest |value| of the state's quantities (body state, work, dissipation): far beyond what
+/// valid parameters and inputs reach, far below where the outputs' products (forces ≤ 1e12 ·
+/// 1e100, energies ≤ 1e9 · 1e200) overflow.
+pub const MAX_STATE: f64 = 1e100;
 
 const ONE: usize = 4;
 const N: usize = 5 + 16;
@@ -296,22 +297,28 @@ impl CarBody {
 
     /// Rebuilds a car body from a saved state.
     pub fn from_state(s: &CarBodyState) -> Result<Self, String> {
-        let reached = [s.body[0], s.body[1], s.body[2], s.body[3]];
-        let integrals = [s.center_plate_work, s.damping_energy];
-        if reached
-            .iter()
-            .chain(&integrals)
-            .any(|v| !(v.is_finite() && v.abs() <= MAX_STATE))
-        {
-            return Err(format!(
-                "the saved car-body state holds a value that is not finite or beyond ±{MAX_STATE:e}"
-            ));
-        }
+        Self::check_state(s)?;
         let mut b = Self::new(s.params, s.time, [0.0; 4])?;
         b.body = s.body;
         b.center_plate_work = s.center_plate_work;
         b.damping_energy = s.damping_energy;
         Ok(b)
+    }
+
+    /// The state's quantities are finite and within ±[`MAX_STATE`] (then every output is finite).
+    pub fn check_state(s: &CarBodyState) -> Result<(), String> {
+        let values = [s.body[0], s.body[1], s.body[2], s.body[3]];
+        let integrals = [s.center_plate_work, s.damping_energy];
+        if values
+            .iter()
+            .chain(&integrals)
+            .any(|v| !(v.is_finite() && v.abs() <= MAX_STATE))
+        {
+            return Err(format!(
+                "the car-body state holds a value that is not finite or beyond ±{MAX_STATE:e}"
+            ));
+        }
+        Ok(())
     }
 
     /// The state to save.

@@ -349,6 +349,15 @@ impl SlaveModel for CarBodyFmu {
         Ok(StepOutcome::Completed)
     }
 
+    fn check_outputs(&self) -> Result<(), String> {
+        // With valid parameters and bounded inputs every output is a sum of products of the
+        // state and the inputs: finite while the state is within its bound.
+        match &self.body {
+            Some(b) => CarBody::check_state(&b.state()),
+            None => Ok(()),
+        }
+    }
+
     fn save(&self) -> Vec<u8> {
         let saved = Saved {
             settings: self.settings,

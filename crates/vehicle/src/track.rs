@@ -76,13 +76,16 @@ impl TrackParameters {
         ] {
             within(name, v, limits::LENGTH, "m")?;
         }
-        // Any finite fade-in works (a huge one means no irregularity within the run).
-        within(
-            "fade_in_distance",
-            self.fade_in_distance,
-            (0.0, f64::MAX),
-            "m",
-        )?;
+        // No fade-in (0), or one of at least the smallest length (its derivatives scale with
+        // 1/d^3); any longer one works (a huge one means no irregularity within the run).
+        if self.fade_in_distance != 0.0 {
+            within(
+                "fade_in_distance",
+                self.fade_in_distance,
+                (limits::LENGTH.0, f64::MAX),
+                "m (or 0: no fade-in)",
+            )?;
+        }
         if !(1..=6).contains(&self.track_class) {
             return Err(format!(
                 "track_class = {} is invalid: FRA classes are 1..=6",

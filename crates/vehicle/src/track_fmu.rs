@@ -124,6 +124,18 @@ impl TrackFmu {
         Ok(jet[q + order])
     }
 
+    /// Every output evaluated (the generic layer's default check, done where the parameters
+    /// first apply).
+    fn check_all_outputs(&self) -> Result<(), String> {
+        for r in vr::FIRST_OUTPUT..vr::FIRST_OUTPUT + 12 {
+            let x = self.value(r, 0)?;
+            if !x.is_finite() {
+                return Err(format!("output {r} would be {x}"));
+            }
+        }
+        Ok(())
+    }
+
     fn standard_deviation(&self) -> Result<f64, String> {
         Ok(match &self.running {
             Some((t, _)) => t.standard_deviation(),
@@ -224,7 +236,7 @@ impl SlaveModel for TrackFmu {
         let track = Track::new(self.params)?;
         self.start_time = start_time;
         self.running = Some((track, start_time));
-        Ok(())
+        self.check_all_outputs()
     }
 
     fn time(&self) -> f64 {
@@ -238,6 +250,19 @@ impl SlaveModel for TrackFmu {
             .ok_or("the simulation is not initialized")?;
         *t += h;
         Ok(StepOutcome::Completed)
+    }
+
+    fn check_outputs(&self) -> Result<(), String> {
+        // The outputs are sums of cosines with finite amplitudes times a polynomial fade-in
+        // (valid parameters, checked with a full evaluation at initialization and restore):
+        // finite exactly when the time is.
+        match &self.running {
+            Some((_, t)) if !(t - self.start_time).is_finite() => Err(format!(
+                "the time {t} s from the start {} s is not finite",
+                self.start_time
+            )),
+            _ => Ok(()),
+        }
     }
 
     fn save(&self) -> Vec<u8> {
@@ -255,10 +280,14 @@ impl SlaveModel for TrackFmu {
             Some(t) => Some((Track::new(saved.params)?, t)),
             None => None,
         };
-        Ok(Self {
+        let m = Self {
             params: saved.params,
             start_time: saved.start_time,
             running,
-        })
+        };
+        if m.running.is_some() {
+            m.check_all_outputs()?;
+        }
+        Ok(m)
     }
 }

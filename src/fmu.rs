@@ -604,12 +604,10 @@ impl SlaveModel for FrictionWedge {
             .ok_or_else(|| format!("value reference {r} is not a Real output"))?;
         let t = sim.state().time;
         // Step balancing truncation ((ω dt)² ~ 1e-10 / 1e-6) against rounding.
-        let c = sim.coefficients();
-        let fastest =
-            c.up.f
-                .max(c.down.f)
-                .sqrt()
-                .max(sim.excitation().angular_frequency());
+        let fastest = limits::fastest_angular_frequency(
+            sim.coefficients(),
+            sim.excitation().angular_frequency(),
+        );
         let dt = if order == 1 { 1e-5 } else { 1e-3 } / fastest;
         let at = |k: f64| -> Result<f64, String> {
             let mut c = sim.clone();

@@ -565,7 +565,7 @@ impl Simulator {
         }
         let mut budget = EVENTS_PER_HALF_PERIOD * half_periods + EVENTS_PER_ADVANCE;
         if self.options.method == Method::PaperRk4 {
-            let dt = 0.001 / self.params.natural_angular_frequency();
+            let dt = self.rk4_step();
             let steps = span / dt;
             if steps > MAX_RK4_STEPS_PER_ADVANCE {
                 return Err(ModelError::other(
@@ -583,6 +583,11 @@ impl Simulator {
             budget += steps;
         }
         Ok(budget.ceil() as u64)
+    }
+
+    /// The paper's fixed RK4 step, 0.001 in τ = ω0 t [s].
+    fn rk4_step(&self) -> f64 {
+        0.001 / self.params.natural_angular_frequency()
     }
 
     /// The angular frequency of the internal excitation (0 with external inputs) [rad/s].
@@ -1140,13 +1145,10 @@ impl Simulator {
         {
             return 0.0;
         }
-        let fastest = self
-            .coefficients
-            .up
-            .f
-            .max(self.coefficients.down.f)
-            .sqrt()
-            .max(self.excitation.angular_frequency());
+        let fastest = limits::fastest_angular_frequency(
+            &self.coefficients,
+            self.excitation.angular_frequency(),
+        );
         2.0 * std::f64::consts::PI / fastest
     }
 
@@ -1338,7 +1340,7 @@ impl Simulator {
     /// The paper's method: classical RK4 with a fixed step of 0.001 in τ = ω0 t; a mode switch
     /// when ẏ changes sign within a step, applied at its end (first order at events).
     fn rk4_piece(&mut self, t_a: f64, t_b: f64) -> Piece {
-        let dt = 0.001 / self.params.natural_angular_frequency();
+        let dt = self.rk4_step();
         let steps = ((t_b - t_a) / dt).ceil().max(1.0) as u64;
         let h = (t_b - t_a) / steps as f64;
         for k in 0..steps {

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FrictionWedge" guid="{fe61d402-4017-e4a2-af92-5cff62ea2a8f}" description="Vertical stick-slip dynamics of a three-piece bogie friction-wedge suspension (Lyu et al. 2021), exact at its events" version="0.1.0" generationTool="friction_wedge fmu-build" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FrictionWedge" guid="{116154ee-91d5-2977-bb32-444bf426dd1c}" description="Vertical stick-slip dynamics of a three-piece bogie friction-wedge suspension (Lyu et al. 2021), exact at its events" version="0.1.0" generationTool="friction_wedge fmu-build" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FrictionWedge" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="2" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="kg"><BaseUnit kg="1"/></Unit>
@@ -106,8 +106,8 @@
       <Integer min="0" max="1" start="0"/>
     </ScalarVariable>
     <!-- 20 -->
-    <ScalarVariable name="contact_loss_action" valueReference="23" description="0: go on, set contact_lost and warn once per episode; 1: fmi2Discard at the exact time a normal force turns negative" causality="parameter" variability="fixed">
-      <Integer min="0" max="1" start="0"/>
+    <ScalarVariable name="contact_loss_action" valueReference="23" description="0: go on, set contact_lost and warn once per episode (fmi2Warning); 1: fmi2Discard at the exact time a normal force turns negative; 2: as 0, but the step returns fmi2OK (the message is still logged)" causality="parameter" variability="fixed">
+      <Integer min="0" max="2" start="0"/>
     </ScalarVariable>
     <!-- 21 -->
     <ScalarVariable name="side_frame_displacement" valueReference="30" description="Side-frame vertical displacement Y_s (used with excitation_source = 1)" causality="input" variability="continuous">

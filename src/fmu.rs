@@ -2,6 +2,9 @@
 //! value references onto the model and solver. The generic FMI layer drives it through
 //! [`SlaveModel`].
 
+use std::borrow::Cow;
+use std::cell::Cell;
+
 use serde::{Deserialize, Serialize};
 
 use crate::model::limits;
@@ -107,7 +110,7 @@ pub static VARIABLES: [Variable; 58] = [
     ranged(var("excitation_source", vr::EXCITATION_SOURCE, Kind::Integer(Some(0)), C::Parameter, V::Fixed, None, "0: internal harmonic A cos(2 pi f t); 1: side-frame inputs"), 0.0, 1.0),
     ranged(var("solver_method", vr::SOLVER_METHOD, Kind::Integer(Some(0)), C::Parameter, V::Fixed, None, "0: exact piecewise closed form with certified events; 1: the paper's fixed-step RK4 (0.001 in tau)"), 0.0, 1.0),
     ranged(var("stick_rule", vr::STICK_RULE, Kind::Integer(Some(0)), C::Parameter, V::Fixed, None, "0: the paper's sticking band (eqs 20-21); 1: two-face Coulomb admissibility"), 0.0, 1.0),
-    ranged(var("contact_loss_action", vr::CONTACT_LOSS_ACTION, Kind::Integer(Some(0)), C::Parameter, V::Fixed, None, "0: go on, set contact_lost and warn once per episode; 1: fmi2Discard at the exact time a normal force turns negative"), 0.0, 1.0),
+    ranged(var("contact_loss_action", vr::CONTACT_LOSS_ACTION, Kind::Integer(Some(0)), C::Parameter, V::Fixed, None, "0: go on, set contact_lost and warn once per episode (fmi2Warning); 1: fmi2Discard at the exact time a normal force turns negative; 2: as 0, but the step returns fmi2OK (the message is still logged)"), 0.0, 2.0),
     var("side_frame_displacement", vr::SIDE_FRAME_DISPLACEMENT, Kind::Real(Some(0.0)), C::Input, V::Continuous, Some("m"), "Side-frame vertical displacement Y_s (used with excitation_source = 1)"),
     var("side_frame_velocity", vr::SIDE_FRAME_VELOCITY, Kind::Real(Some(0.0)), C::Input, V::Continuous, Some("m/s"), "Side-frame vertical velocity (used with excitation_source = 1)"),
     var("side_frame_acceleration", vr::SIDE_FRAME_ACCELERATION, Kind::Real(Some(0.0)), C::Input, V::Continuous, Some("m/s2"), "Side-frame vertical acceleration, drives the relative motion (used with excitation_source = 1)"),
@@ -175,7 +178,7 @@ pub static INFO: ModelInfo = ModelInfo {
 };
 
 /// Format version of the model part of the FMU state.
-const MODEL_STATE_VERSION: u16 = 2;
+const MODEL_STATE_VERSION: u16 = 3;
 
 /// The FrictionWedge model as an FMI slave.
 #[derive(Debug, Clone)]
@@ -185,6 +188,13 @@ pub struct FrictionWedge {
     outputs: Outputs,
     harmonic_balance: Option<HarmonicBalance>,
     contact_loss_episode: bool,
+    /// Inputs (or their derivatives) set since the last step or initialization: the simulator
+    /// has not seen them yet. The mode at an instant is decided once, from all inputs of that
+    /// instant, when they are used (the next `fmi2DoStep`, or a read of the outputs), so it
+    /// never depends on the order or grouping of the set calls.
+    inputs_pending: bool,
+    /// The outputs with the pending inputs applied, once computed.
+    pending_outputs: Cell<Option<Outputs>>,
 }
 
 /// Parameters, choices and inputs: everything the host sets.
@@ -211,6 +221,7 @@ struct SavedModel {
     settings: Settings,
     state: Option<SolverState>,
     contact_loss_episode: bool,
+    inputs_pending: bool,
 }
 
 /// Each input slot's name, largest |value| and unit; the bound of its `k`-th derivative is the
@@ -251,9 +262,10 @@ impl Settings {
                 self.stick_rule
             )
         })?;
-        if !(0..=1).contains(&self.contact_loss_action) {
+        if !(0..=2).contains(&self.contact_loss_action) {
             return Err(format!(
-                "contact_loss_action = {} is invalid: valid is 0 (continue and warn) or 1 (discard)",
+                "contact_loss_action = {} is invalid: valid is 0 (continue and warn), 1 \
+                 (discard) or 2 (continue, log, return fmi2OK)",
                 self.contact_loss_action
             ));
         }
@@ -342,11 +354,38 @@ impl FrictionWedge {
         }
     }
 
-    fn current_outputs(&self) -> Result<Outputs, String> {
-        match &self.sim {
-            Some(_) => Ok(self.outputs),
-            None => Ok(self.provisional()?.outputs()),
+    /// Records that an input changed; the simulator sees it when it is used.
+    fn mark_inputs_pending(&mut self) {
+        if self.sim.is_some() {
+            self.inputs_pending = true;
+            self.pending_outputs.set(None);
         }
+    }
+
+    /// The simulator with every input set so far applied (the stick rule decides at rest).
+    fn settled(&self) -> Option<Cow<'_, Simulator>> {
+        let sim = self.sim.as_ref()?;
+        if !self.inputs_pending {
+            return Some(Cow::Borrowed(sim));
+        }
+        let mut s = sim.clone();
+        s.set_inputs(self.settings.trajectory(s.state().time));
+        Some(Cow::Owned(s))
+    }
+
+    fn current_outputs(&self) -> Result<Outputs, String> {
+        if self.sim.is_none() {
+            return Ok(self.provisional()?.outputs());
+        }
+        if !self.inputs_pending {
+            return Ok(self.outputs);
+        }
+        if let Some(o) = self.pending_outputs.get() {
+            return Ok(o);
+        }
+        let o = self.settled().map_or(self.outputs, |s| s.outputs());
+        self.pending_outputs.set(Some(o));
+        Ok(o)
     }
 
     fn real_output(o: &Outputs, r: u32) -> Option<f64> {
@@ -449,6 +488,8 @@ impl SlaveModel for FrictionWedge {
             outputs: Outputs::default(),
             harmonic_balance: None,
             contact_loss_episode: false,
+            inputs_pending: false,
+            pending_outputs: Cell::new(None),
         }
     }
 
@@ -511,11 +552,7 @@ impl SlaveModel for FrictionWedge {
         if let Some(k) = input_index(r) {
             let (_, bound, unit) = INPUT_BOUNDS[k];
             self.settings.inputs[k] = bounded_input(v, bound, unit)?;
-            if let Some(sim) = &mut self.sim {
-                let t = sim.state().time;
-                sim.set_inputs(self.settings.trajectory(t));
-                self.outputs = sim.outputs();
-            }
+            self.mark_inputs_pending();
             return Ok(());
         }
         let s = &mut self.settings;
@@ -564,15 +601,14 @@ impl SlaveModel for FrictionWedge {
         let k = input_index(r).ok_or_else(|| format!("value reference {r} is not an input"))?;
         let (slot, v) = bounded_input_derivative(order, 3, v, |n| derivative_bound(k, n))?;
         self.settings.input_derivatives[k][slot] = v;
+        self.mark_inputs_pending();
         Ok(())
     }
 
     fn real_output_derivative(&self, r: u32, order: i32) -> Result<f64, String> {
-        let sim = self
-            .sim
-            .as_ref()
-            .ok_or("the simulation is not initialized")?;
-        let o = &self.outputs;
+        let sim = self.settled().ok_or("the simulation is not initialized")?;
+        let sim = sim.as_ref();
+        let o = &self.current_outputs()?;
         let k = order as usize;
         let p = sim.parameters();
         let gam = p.wedge_displacement_ratio();
@@ -635,7 +671,11 @@ impl SlaveModel for FrictionWedge {
         self.outputs = sim.outputs();
         if self.outputs.contact_lost {
             log.log(
-                LogCategory::Warning,
+                if self.settings.contact_loss_action == 2 {
+                    LogCategory::Notice
+                } else {
+                    LogCategory::Warning
+                },
                 "contact lost at the start: a normal force is negative, the bilateral model is invalid",
             );
             self.contact_loss_episode = true;
@@ -650,12 +690,15 @@ impl SlaveModel for FrictionWedge {
 
     fn do_step(&mut self, h: f64, log: Log) -> Result<StepOutcome, String> {
         let discard = self.settings.contact_loss_action == 1;
+        let quiet = self.settings.contact_loss_action == 2;
         let Some(sim) = self.sim.as_mut() else {
             return Err("the simulation is not initialized".into());
         };
         let t0 = sim.state().time;
         let t_end = t0 + h;
         sim.set_inputs(self.settings.trajectory(t0));
+        self.inputs_pending = false;
+        self.pending_outputs.set(None);
         // Stop at a loss of contact unless one is already going on (and being tolerated).
         let mut opts = *sim.options();
         opts.stop_at_contact_loss = discard || !self.contact_loss_episode;
@@ -688,7 +731,11 @@ impl SlaveModel for FrictionWedge {
                 }
                 Ok(Advance::ContactLost { time }) => {
                     log.log(
-                        LogCategory::Warning,
+                        if quiet {
+                            LogCategory::Notice
+                        } else {
+                            LogCategory::Warning
+                        },
                         &format!(
                             "t = {time:.15} s: contact lost (a normal force turned negative); the \
                              bilateral model is invalid while contact_lost = true (warned once per \
@@ -696,7 +743,7 @@ impl SlaveModel for FrictionWedge {
                         ),
                     );
                     self.contact_loss_episode = true;
-                    warned = true;
+                    warned = !quiet;
                     let mut opts = *sim.options();
                     opts.stop_at_contact_loss = false;
                     sim.set_options(opts);
@@ -722,8 +769,9 @@ impl SlaveModel for FrictionWedge {
             return Ok(());
         }
         // The cached outputs, without the copies of `get_real`.
+        let o = self.current_outputs()?;
         for v in INFO.variables.iter().filter(|v| v.causality == C::Output) {
-            if let Some(x) = Self::real_output(&self.outputs, v.value_reference) {
+            if let Some(x) = Self::real_output(&o, v.value_reference) {
                 if !x.is_finite() {
                     return Err(format!("output {} would be {x}", v.name));
                 }
@@ -737,6 +785,7 @@ impl SlaveModel for FrictionWedge {
             settings: self.settings,
             state: self.sim.as_ref().map(|s| *s.state()),
             contact_loss_episode: self.contact_loss_episode,
+            inputs_pending: self.inputs_pending,
         };
         save_model_state(MODEL_STATE_VERSION, &saved)
     }
@@ -747,6 +796,7 @@ impl SlaveModel for FrictionWedge {
         m.settings = saved.settings;
         m.contact_loss_episode = saved.contact_loss_episode;
         if let Some(state) = saved.state {
+            m.inputs_pending = saved.inputs_pending;
             let mut sim = m.settings.simulator()?;
             sim.set_state(state).map_err(|e| e.message)?;
             m.harmonic_balance = harmonic_balance(&sim);

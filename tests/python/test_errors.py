@@ -45,6 +45,7 @@ def init_fails(s: Slave, **parameters):
     ("solver_method", 5),
     ("stick_rule", 3),
     ("contact_loss_action", -1),
+    ("contact_loss_action", 3),
 ])
 def test_invalid_parameter_is_rejected_at_exit_initialization(new_slave, name, value):
     s = new_slave()
@@ -303,6 +304,29 @@ def test_contact_loss_warns_once_per_episode_even_without_debug_logging(new_slav
     warnings = s.warnings()
     assert len(warnings) == episodes
     assert all("contact lost" in m for m in warnings)
+
+
+def test_contact_loss_action_2_logs_the_loss_and_returns_ok(new_slave):
+    """For hosts that stop on any fmi2Warning (the Reference fmusim): the same run as with
+    contact_loss_action = 0, bit for bit, with every step fmi2OK and each loss logged under
+    logStatusWarning with status fmi2OK."""
+    runs = {}
+    for action in (0, 2):
+        s = new_slave(name=f"action{action}", logging_on=False).init(
+            excitation_frequency=10.0, contact_loss_action=action)
+        statuses, trace = [], []
+        for k in range(1000):
+            statuses.append(s.fmu.fmi2DoStep(s.fmu.component, k * H, H, 1))
+            trace.append(s.sample(["bolster_displacement", "contact_lost", "stick_count"]))
+        notes = [(st, c, m) for st, c, m in s.messages if c == "logStatusWarning"]
+        runs[action] = (statuses, trace, notes)
+    (st0, tr0, notes0), (st2, tr2, notes2) = runs[0], runs[2]
+    assert tr2 == tr0
+    assert st0.count(1) >= 3 and set(st0) == {0, 1}, "action 0 warns at each loss"
+    assert set(st2) == {0}, "action 2 never returns fmi2Warning"
+    assert [m for _, _, m in notes2] == [m for _, _, m in notes0]
+    assert len(notes2) == st0.count(1)
+    assert all(st == 0 and "contact lost" in m for st, _, m in notes2)
 
 
 # -- logging ------------------------------------------------------------------------------------

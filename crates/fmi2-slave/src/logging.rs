@@ -11,6 +11,9 @@ pub enum LogCategory {
     Events,
     /// Warnings.
     Warning,
+    /// A warning the model reports without a warning status: category `logStatusWarning`
+    /// (filtered like warnings), status fmi2OK, for hosts that stop on any fmi2Warning.
+    Notice,
     /// Errors.
     Error,
 }
@@ -19,14 +22,14 @@ impl LogCategory {
     fn name(self) -> &'static [u8] {
         match self {
             LogCategory::Events => b"logEvents\0",
-            LogCategory::Warning => b"logStatusWarning\0",
+            LogCategory::Warning | LogCategory::Notice => b"logStatusWarning\0",
             LogCategory::Error => b"logStatusError\0",
         }
     }
 
     fn status(self) -> fmi2Status {
         match self {
-            LogCategory::Events => fmi_sys::fmi2::fmi2Status_fmi2OK,
+            LogCategory::Events | LogCategory::Notice => fmi_sys::fmi2::fmi2Status_fmi2OK,
             LogCategory::Warning => fmi_sys::fmi2::fmi2Status_fmi2Warning,
             LogCategory::Error => fmi_sys::fmi2::fmi2Status_fmi2Error,
         }
@@ -109,7 +112,7 @@ impl Logger {
         self.callback.is_some()
             && match category {
                 LogCategory::Error => self.errors,
-                LogCategory::Warning => self.warnings,
+                LogCategory::Warning | LogCategory::Notice => self.warnings,
                 LogCategory::Events => self.events,
             }
     }

@@ -1,6 +1,8 @@
 //! Build-script helper for FMI 2.0 Co-Simulation cdylibs: hides every dynamic symbol but the
 //! 34 functions of the FMI 2.0 API (fmi-sys exports a stray `callback_log`). A linker version
 //! script on Linux; `--exclude-symbols` with MinGW (where rustc's own export list still wins).
+//! On Linux the library is also marked `-z nodelete`: `dlclose` never unmaps it, so instances
+//! outlive a host's unload and reload of the library.
 //!
 //! Call [`export_only_fmi2`] from the `build.rs` of the crate that builds the cdylib:
 //! `cargo:rustc-cdylib-link-arg` applies only to the package whose build script prints it.
@@ -65,6 +67,9 @@ pub fn export_only_fmi2() {
                 "cargo:rustc-cdylib-link-arg=-Wl,--version-script={}",
                 script.display()
             );
+            // Never unmapped: a host that dlcloses and reloads the library while instances
+            // are alive (ecos) finds the same statics (the live-instance registry).
+            println!("cargo:rustc-cdylib-link-arg=-Wl,-z,nodelete");
         }
         let target_env = std::env::var("CARGO_CFG_TARGET_ENV").unwrap_or_default();
         if target_os == "windows" && target_env == "gnu" {

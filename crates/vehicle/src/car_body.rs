@@ -193,6 +193,9 @@ pub struct CarBodyState {
     pub center_plate_work: f64,
     /// Energy dissipated in the center-plate dampers since the start [J].
     pub damping_energy: f64,
+    /// The step size [s] of the cached step operators, if any: a rebuilt body computes them
+    /// for the same size, so it goes on bit-identically (see `CarBody::operators`).
+    pub step_size: Option<f64>,
 }
 
 /// Center-plate deflection increments Δ and rates Δ̇ (front, rear) as rows over the
@@ -302,6 +305,10 @@ impl CarBody {
         b.body = s.body;
         b.center_plate_work = s.center_plate_work;
         b.damping_energy = s.damping_energy;
+        if let Some(h) = s.step_size {
+            b.check_step_size(h)?;
+            b.operators(h);
+        }
         Ok(b)
     }
 
@@ -329,6 +336,7 @@ impl CarBody {
             body: self.body,
             center_plate_work: self.center_plate_work,
             damping_energy: self.damping_energy,
+            step_size: self.operators.as_ref().map(|o| o.h),
         }
     }
 
@@ -357,9 +365,14 @@ impl CarBody {
         self.damping_energy
     }
 
+    /// The operators of a step of `h`. Those of the cached step size serve while `h` differs
+    /// from it by no more than the rounding of the time itself (a host's steps `(tc + h) − t`
+    /// differ from its `h` in the last bits of `t`): the state then moves by `ẋ δ` with
+    /// `|δ| ≤ 4 ε (|t| + h)`, the same as an error of one ulp in the time.
     fn operators(&mut self, h: f64) -> Option<&StepOperators> {
+        let tolerance = 4.0 * f64::EPSILON * (self.time.abs() + h);
         let fresh = match &self.operators {
-            Some(o) => o.h != h,
+            Some(o) => (o.h - h).abs() > tolerance,
             None => true,
         };
         if fresh {
@@ -401,14 +414,10 @@ impl CarBody {
         x
     }
 
-    /// Advances exactly by `h` > 0 with the bolster-center inputs given as polynomials over
-    /// the step (value and derivatives 1..=3 at the current time).
-    pub fn step(&mut self, h: f64, inputs: &InputJets) -> Result<(), String> {
+    /// A step size is finite, > 0 and within the work limit of one call.
+    fn check_step_size(&self, h: f64) -> Result<(), String> {
         if !(h.is_finite() && h > 0.0) {
             return Err(format!("step size {h} must be finite and > 0"));
-        }
-        if inputs.iter().flatten().any(|v| !v.is_finite()) {
-            return Err("the bolster inputs must be finite".into());
         }
         let half_periods = self.params.fastest_rate() * h / std::f64::consts::PI;
         if half_periods > limits::MAX_HALF_PERIODS_PER_STEP {
@@ -420,6 +429,16 @@ impl CarBody {
                 limits::MAX_HALF_PERIODS_PER_STEP * std::f64::consts::PI
                     / self.params.fastest_rate()
             ));
+        }
+        Ok(())
+    }
+
+    /// Advances exactly by `h` > 0 with the bolster-center inputs given as polynomials over
+    /// the step (value and derivatives 1..=3 at the current time).
+    pub fn step(&mut self, h: f64, inputs: &InputJets) -> Result<(), String> {
+        self.check_step_size(h)?;
+        if inputs.iter().flatten().any(|v| !v.is_finite()) {
+            return Err("the bolster inputs must be finite".into());
         }
         let x0 = self.augmented(inputs);
         let ops = self
@@ -555,5 +574,56 @@ mod tests {
             ];
         }
         out
+    }
+
+    #[test]
+    fn reused_operators_on_a_host_grid_agree_with_fresh_ones_to_the_rounding_of_time() {
+        // A master's grid tc = k h: the effective steps (tc + h) − t differ from h in the last
+        // bits of t. Reference: fresh operators for every effective step (a rebuilt body).
+        let p = CarBodyParameters {
+            center_plate_damping: 3.0e5,
+            ..Default::default()
+        };
+        let h = 1e-4;
+        let mut cached = CarBody::new(p, 0.0, [1e-3, 0.02, 1e-4, -0.003]).unwrap();
+        let mut fresh = cached.clone();
+        let mut differing_steps = 0;
+        let mut worst: f64 = 0.0;
+        for k in 0..2000 {
+            let t = cached.time();
+            // The grid; every 50th step ends 1e-10 s early (the next one catches up): sizes
+            // that must not reuse the grid's operators (a loose tolerance fails the bound).
+            let early = if k % 50 == 49 { 1e-10 } else { 0.0 };
+            let h_eff = ((k + 1) as f64 * h - early) - t;
+            differing_steps += usize::from(h_eff != h && (h_eff - h).abs() < 1e-15);
+            let s = (k as f64 * h * 40.0).sin();
+            let jets = [[1e-3 * s, 0.04 * s, 0.0, 0.0]; 4];
+            cached.step(h_eff, &jets).unwrap();
+            let state = CarBodyState {
+                step_size: None,
+                ..fresh.state()
+            };
+            let mut rebuilt = CarBody::from_state(&state).unwrap();
+            rebuilt.step(h_eff, &jets).unwrap();
+            fresh = rebuilt;
+            for (a, b) in cached.body().iter().zip(fresh.body()) {
+                worst = worst.max((a - b).abs());
+            }
+        }
+        eprintln!("{differing_steps} steps off the grid's h; worst difference {worst:e} m");
+        assert!(
+            differing_steps > 100,
+            "the grid must exercise the tolerance: {differing_steps}"
+        );
+        // Per step |ẋ| · 4 ε (t + h) with |ẋ| < 0.1, summed over the steps: below 2e-14.
+        assert!(
+            worst < 2e-14,
+            "cached and fresh operators differ by {worst:e}"
+        );
+        let dw = (cached.center_plate_work() - fresh.center_plate_work()).abs();
+        assert!(
+            dw < 1e-9 * fresh.center_plate_work().abs().max(1.0),
+            "work differs by {dw:e}"
+        );
     }
 }

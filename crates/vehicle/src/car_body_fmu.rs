@@ -118,7 +118,7 @@ pub static INFO: ModelInfo = ModelInfo {
     max_output_derivative_order: 0,
 };
 
-const STATE_VERSION: u16 = 1;
+const STATE_VERSION: u16 = 2;
 
 /// Parameters and inputs as the host set them.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

@@ -5,7 +5,8 @@ layer gets a test or a written reason (`reason` below).
     scripts/mutants [--only NAME ...] [--list]
 
 Works in a temporary git worktree of HEAD with its own target directory, so the checkout is
-never touched; about 3 minutes per mutant here (a release build of the FMUs and the tests).
+never touched; about 3 minutes per mutant here (a release build without LTO of the FMUs and
+the tests, then the tests).
 Prints one line per mutant and a summary: caught / survived (with reason) / survived.
 """
 
@@ -43,8 +44,8 @@ MUTANTS = [
     Mutant("tie-break-at-contact-loss", "src/solver/simulator.rs",
            "if up[0].abs() >= down[0].abs() {", "if up[0].abs() < down[0].abs() {", "rust"),
     Mutant("warnings-dropped-with-event-logging", "crates/fmi2-slave/src/logging.rs",
-           "LogCategory::Warning => self.warnings,",
-           "LogCategory::Warning => self.warnings && !self.events,"),
+           "LogCategory::Warning | LogCategory::Notice => self.warnings,",
+           "LogCategory::Warning | LogCategory::Notice => self.warnings && !self.events,"),
     Mutant("root-tolerance-raised", "src/solver/events.rs",
            "const ROOT_TOLERANCE: f64 = 1e-14;", "const ROOT_TOLERANCE: f64 = 1e-9;"),
     Mutant("friction-sign-in-balance", "src/model/contact.rs",
@@ -77,6 +78,18 @@ MUTANTS = [
            "self.state.completed_periods += 1;", "self.state.completed_periods += 2;"),
     Mutant("gravity-sign-car-body", "crates/vehicle/src/car_body.rs",
            "a[(1, ONE)] -= params.gravity;", "a[(1, ONE)] += params.gravity;", "vehicle"),
+    Mutant("inputs-decided-per-value", "src/fmu.rs",
+           "            self.mark_inputs_pending();\n            return Ok(());",
+           "            if let Some(sim) = &mut self.sim {\n"
+           "                let t = sim.state().time;\n"
+           "                sim.set_inputs(self.settings.trajectory(t));\n"
+           "            }\n"
+           "            self.mark_inputs_pending();\n            return Ok(());"),
+    Mutant("library-unmapped-on-dlclose", "crates/fmi2-link/src/lib.rs",
+           '"cargo:rustc-cdylib-link-arg=-Wl,-z,nodelete"', '"cargo:rustc-cdylib-link-arg=-Wl,-z,now"'),
+    Mutant("car-body-operators-reused-too-widely", "crates/vehicle/src/car_body.rs",
+           "let tolerance = 4.0 * f64::EPSILON * (self.time.abs() + h);",
+           "let tolerance = 1e-5 * h;", "rust"),
     Mutant("communication-point-tolerance", "crates/fmi2-slave/src/instance.rs",
            "(tc - t).abs() > 1e-9 * t.abs().max(1.0)", "(tc - t).abs() > 1e-3 * t.abs().max(1.0)"),
 ]
@@ -127,7 +140,11 @@ def main() -> int:
         work = Path(tmp) / "tree"
         subprocess.run(["git", "worktree", "add", "--detach", "-q", str(work), "HEAD"],
                        cwd=ROOT, check=True)
-        env = dict(os.environ, CARGO_TARGET_DIR=str(work / "target"))
+        # Without LTO and with parallel codegen a mutant rebuilds in a fraction of the time;
+        # the tests compare against references, not against bits of one build.
+        env = dict(os.environ, CARGO_TARGET_DIR=str(work / "target"),
+                   CARGO_PROFILE_RELEASE_LTO="false", CARGO_PROFILE_RELEASE_CODEGEN_UNITS="16",
+                   CARGO_PROFILE_RELEASE_INCREMENTAL="true")
         log_path = ROOT / "target" / "mutants.log"
         log_path.parent.mkdir(exist_ok=True)
         counts = {"caught": 0, "survived (reason)": 0, "survived": 0, "other": 0}

@@ -30,8 +30,8 @@ class Mutant:
     path: str
     old: str
     new: str
-    #: "rust": cargo tests only; "fmu": also rebuild the FMUs and run pytest (without the wagon);
-    #: "vehicle": also the wagon tests.
+    #: "rust": the cargo tests (with the FMUs rebuilt from the mutated source); "fmu": also
+    #: pytest without the wagon; "vehicle": also the wagon tests.
     scope: str = "fmu"
     #: Why a survivor is acceptable (an equivalent mutant, an unreachable guard); empty: none.
     reason: str = ""
@@ -110,13 +110,14 @@ def try_mutant(m: Mutant, work: Path, env, log) -> str:
     try:
         if run(["cargo", "build", "--release", "--workspace", "-q"], work, env, log) != 0:
             return "did not build"
-        rust = ["cargo", "test", "--release", "--workspace", "-q"]
-        if m.scope == "rust":
-            return "caught" if run(rust, work, env, log) != 0 else "survived"
+        # The FMUs always: the Rust host tests and the fuzzer load them.
         if run(["scripts/build-fmu", "--skip-windows"], work, env, log) != 0:
             return "did not build"
+        rust = ["cargo", "test", "--release", "--workspace", "-q", "--no-fail-fast"]
         if run(rust, work, env, log) != 0:
             return "caught"
+        if m.scope == "rust":
+            return "survived"
         py = [str(ROOT / ".venv" / "bin" / "python"), "-m", "pytest", "-q", "-x",
               "-p", "no:cacheprovider", "tests/python"]
         if m.scope != "vehicle":

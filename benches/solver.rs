@@ -10,6 +10,8 @@ use std::time::Instant;
 use friction_wedge::model::Parameters;
 use friction_wedge::solver::{Event, Excitation, Method, Simulator, SolverOptions};
 
+mod fmu_c_api;
+
 const STEPS: usize = 10_000;
 const DT: f64 = 1e-3;
 
@@ -146,6 +148,7 @@ fn main() {
         .fold(0.0, f64::max);
     println!("10 s at 15 mm / 7 Hz, 1 ms output grid ({STEPS} points), {events} events");
     println!("grid independence: max |Y_b(1 ms grid) - Y_b(0.1 ms grid)| = {worst:.2e} m");
+    let mut kernel = Vec::new();
     for (name, opts, runs) in [
         ("exact solver", exact, 101),
         (
@@ -157,6 +160,22 @@ fn main() {
     ] {
         let (min, med, max) = median_ms(runs, opts);
         println!("{name}: median {med:.3} ms (min {min:.3}, max {max:.3}, {runs} runs)");
+        kernel.push(med);
     }
     println!("paper's RK4 deviation from the exact solution: max {rk4_err:.2e} m");
+    // The product path, same run, same process: the built FMU through its C API.
+    if let Some((one, all)) = fmu_c_api::medians(STEPS, DT) {
+        println!(
+            "built FMU through its C API (instantiate .. free, fmi2DoStep + fmi2GetReal of \
+             bolster_displacement per step): median {one:.3} ms = {:.2}x the kernel with \
+             statistics, {:.2}x the plain exact kernel",
+            one / kernel[1],
+            one / kernel[0]
+        );
+        println!(
+            "built FMU through its C API, every Real output read after each step: median \
+             {all:.3} ms ({:.2} us per step)",
+            all * 1e3 / STEPS as f64
+        );
+    }
 }

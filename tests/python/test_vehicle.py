@@ -126,6 +126,37 @@ def test_track_profile_variance_is_the_integral_of_the_fra_psd(fmus, track_class
     assert sd == pytest.approx(ref, rel=5e-3)
 
 
+def test_track_outputs_do_not_depend_on_how_or_when_they_are_read(fmus):
+    """The track evaluates each side frame's jet once per instant: reading the outputs one by
+    one, in a random order, twice, equals reading all in one call and equals a second instance
+    that reads only at the end; after fmi2SetFMUstate back to an earlier instant the values are
+    those of that instant again, and a new draw (another seed) gives other values."""
+    import random
+    p = dict(v.TRACK, fade_in_distance=0.0)
+    names = [f"{s}_side_frame_{q}" for s in v.SIDES for q in ("displacement", "velocity",
+                                                              "acceleration")]
+    a, b = unit(fmus, "TrackIrregularity", p, "a"), unit(fmus, "TrackIrregularity", p, "b")
+    refs = a.refs(names)
+    rng = random.Random(3)
+    early = None
+    for i in range(40):
+        if i == 10:
+            state, early = a.fmu.getFMUstate(), a.fmu.getReal(refs)
+        one_by_one = {r: a.fmu.getReal([r])[0] for r in rng.sample(refs, len(refs))}
+        again = {r: a.fmu.getReal([r])[0] for r in rng.sample(refs, len(refs))}
+        assert [one_by_one[r] for r in refs] == [again[r] for r in refs] == a.fmu.getReal(refs)
+        for u in (a, b):
+            u.fmu.doStep(currentCommunicationPoint=i * 1e-3, communicationStepSize=1e-3)
+    assert a.fmu.getReal(refs) == b.fmu.getReal(refs)
+    assert max(map(abs, a.fmu.getReal(refs))) > 0
+    a.fmu.setFMUstate(state)
+    assert a.fmu.getReal(refs) == early
+    c = unit(fmus, "TrackIrregularity", dict(p, seed=p.get("seed", 1) + 1), "c")
+    for i in range(10):
+        c.fmu.doStep(currentCommunicationPoint=i * 1e-3, communicationStepSize=1e-3)
+    assert c.fmu.getReal(refs) != early
+
+
 def test_track_sample_statistics_delay_and_derivatives(fmus):
     """Sampled over 1.2 km the side-frame displacement has the variance of the two-axle
     average sum a^2/2 cos^2(Omega a) (within the sampling error of the long waves), the rear

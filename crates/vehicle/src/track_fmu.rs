@@ -2,6 +2,8 @@
 //! displacement, velocity and acceleration of the four side frames (exact time derivatives up
 //! to order 3 through fmi2GetRealOutputDerivatives).
 
+use std::cell::Cell;
+
 use serde::{Deserialize, Serialize};
 
 use crate::common::UNITS;
@@ -108,7 +110,13 @@ pub struct TrackFmu {
     start_time: f64,
     /// The drawn track and the current time, after initialization.
     running: Option<(Track, f64)>,
+    /// Each side frame's jet at the time it was last evaluated: every output of a side frame
+    /// at one instant comes from one evaluation of its cosine sums.
+    jets: Cell<[Option<(f64, Jet)>; 4]>,
 }
+
+/// Value and time derivatives of one side frame's displacement.
+type Jet = [f64; MAX_ORDER + 1];
 
 impl TrackFmu {
     fn value(&self, r: u32, order: usize) -> Result<f64, String> {
@@ -118,7 +126,18 @@ impl TrackFmu {
             return Err(format!("no Real output with value reference {r}"));
         }
         let jet = match &self.running {
-            Some((track, t)) => track.side_frame_jet(k, t - self.start_time),
+            Some((track, t)) => {
+                let mut cache = self.jets.get();
+                match cache[k] {
+                    Some((at, jet)) if at.to_bits() == t.to_bits() => jet,
+                    _ => {
+                        let jet = track.side_frame_jet(k, t - self.start_time);
+                        cache[k] = Some((*t, jet));
+                        self.jets.set(cache);
+                        jet
+                    }
+                }
+            }
             None => Track::new(self.params)?.side_frame_jet(k, 0.0),
         };
         Ok(jet[q + order])
@@ -154,6 +173,7 @@ impl SlaveModel for TrackFmu {
             params: TrackParameters::default(),
             start_time: 0.0,
             running: None,
+            jets: Cell::new([None; 4]),
         }
     }
 
@@ -236,6 +256,7 @@ impl SlaveModel for TrackFmu {
         let track = Track::new(self.params)?;
         self.start_time = start_time;
         self.running = Some((track, start_time));
+        self.jets.set([None; 4]);
         self.check_all_outputs()
     }
 
@@ -284,6 +305,7 @@ impl SlaveModel for TrackFmu {
             params: saved.params,
             start_time: saved.start_time,
             running,
+            jets: Cell::new([None; 4]),
         };
         if m.running.is_some() {
             m.check_all_outputs()?;

@@ -10,6 +10,7 @@
 The first must stay within 2x of the second (issue #14); the third shows what a miss costs.
 """
 
+import argparse
 import os
 import shutil
 import statistics
@@ -47,10 +48,13 @@ def run(unzipped, md, steps):
 
 
 def main():
-    md = fmpy.read_model_description(FMU)
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--fmu", default=FMU, help="the CarBody FMU (default: the built one)")
+    fmu = ap.parse_args().fmu
+    md = fmpy.read_model_description(fmu)
     tmp = tempfile.mkdtemp()
     try:
-        unzipped = fmpy.extract(FMU, tmp)
+        unzipped = fmpy.extract(fmu, tmp)
         cases = {
             "fixed host step (1e-4 s at tc = k h)": [1e-4] * STEPS,
             "cache hit (2^-13 s, exact sums)": [2.0 ** -13] * STEPS,

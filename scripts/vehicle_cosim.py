@@ -1,6 +1,8 @@
 """scripts/vehicle-cosim: the loaded wagon (car body + 4 friction-wedge side frames + track)
-co-simulated by our four masters and by fmpy.ssp; writes out/vehicle/ (CSV + plots) and a
-master comparison against a fine-step iterative reference."""
+co-simulated by our four masters and by fmpy.ssp (--engine fmpy, the default); writes
+out/vehicle/ (CSV + plots) and a master comparison against a fine-step iterative reference.
+--engine libcosim|ecos runs the wagon in that engine instead, at --ssp-step, and compares it
+with fmpy.ssp at the same step (out/vehicle/engines.csv)."""
 
 from __future__ import annotations
 
@@ -13,6 +15,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import vehicle as v  # noqa: E402
+import vehicle_engines  # noqa: E402
 import vehicle_ssp  # noqa: E402
 from fwsweep import Progress  # noqa: E402
 
@@ -23,11 +26,20 @@ def main(argv=None):
     ap.add_argument("--step", type=float, default=1e-3, help="communication step of the masters")
     ap.add_argument("--reference-refinement", type=int, default=2,
                     help="the reference is the iterative master at step / this")
-    ap.add_argument("--ssp-step", type=float, default=1e-4)
+    ap.add_argument("--ssp-step", type=float, default=1e-4,
+                    help="communication step of fmpy.ssp and of --engine libcosim|ecos")
     ap.add_argument("--no-ssp", action="store_true")
+    ap.add_argument("--engine", choices=vehicle_engines.ENGINES, default="fmpy",
+                    help="fmpy: our masters and fmpy.ssp; libcosim / ecos: that engine")
+    ap.add_argument("--proxyfmu", action="store_true",
+                    help="with --engine ecos: every FMU in its own proxyfmu process")
     ap.add_argument("--out", default=os.path.join(v.ROOT, "out", "vehicle"))
     a = ap.parse_args(argv)
+    if a.proxyfmu and a.engine != "ecos":
+        ap.error("--proxyfmu needs --engine ecos")
     os.makedirs(a.out, exist_ok=True)
+    if a.engine != "fmpy":
+        return engine_main(a)
     fmus = v.extracted()
     T, h = a.stop_time, a.step
     href = h / a.reference_refinement
@@ -117,12 +129,7 @@ def main(argv=None):
 
     # -- time series of the reference master at the master grid ------------------------------
     main_run = runs["iterative"]
-    cols = main_run.columns
-    names = ["time"] + [k for k in cols if k != "time"]
-    with open(os.path.join(a.out, "vehicle.csv"), "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(names)
-        w.writerows(zip(*[cols[k] for k in names]))
+    write_series(main_run, a.out)
     plots(main_run, a.out)
 
     print(f"\nwagon: car body {v.CAR_BODY['car_body_mass'] / 1e3:.1f} t, FRA class "
@@ -135,6 +142,45 @@ def main(argv=None):
               f"{r['rel_rms_error_front_acceleration']:9.2e} "
               f"{r['max_error_FL_bolster_displacement_m']:12.2e} {str(r['stick_intervals']):>6s}")
     print(f"wrote {a.out}/vehicle.csv, masters.csv and the plots")
+
+
+def write_series(r, out):
+    """out/vehicle.csv: every recorded column of the run `r`, one row per communication point."""
+    cols = r.columns
+    names = ["time"] + [k for k in cols if k != "time"]
+    with open(os.path.join(out, "vehicle.csv"), "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(names)
+        w.writerows(zip(*[cols[k] for k in names]))
+
+
+def engine_main(a):
+    """--engine libcosim|ecos: the wagon in that engine, compared with fmpy.ssp at its step."""
+    import time
+    T, h = a.stop_time, a.ssp_step
+    r = vehicle_engines.run(a.engine, T, h, proxy=a.proxyfmu)
+    row = dict(engine=r.master, step_s=h, stop_time_s=T, wall_s=round(r.wall_time, 3),
+               do_steps=r.do_steps, diverged_at_s="" if r.diverged_at is None else r.diverged_at,
+               stick_counts=" ".join(str(int(r[f"{s}.stick_count"][-1])) for s in v.SHORT))
+    if not a.no_ssp:
+        t0 = time.perf_counter()
+        try:
+            ts, rs = vehicle_ssp.run_ssp(vehicle_ssp.write_ssp(), T, h)
+            c = vehicle_engines.compare_with_ssp(r, ts, rs)
+            row.update(fmpy_ssp_wall_s=round(time.perf_counter() - t0, 3),
+                       fmpy_ssp_stick_counts=" ".join(map(str, c["sticks_fmpy_ssp"])),
+                       compared_until_s=c["until_s"], max_dY_b_vs_fmpy_ssp_m=c["max_dY_b_m"])
+        except Exception as exc:  # fmpy.ssp aborts on an FMU error (e.g. a non-finite input)
+            print(f"fmpy.ssp failed at h = {h} s: {exc}", file=sys.stderr)
+    with open(os.path.join(a.out, "engines.csv"), "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(row))
+        w.writeheader()
+        w.writerow(row)
+    write_series(r, a.out)
+    plots(r, a.out)
+    for k, x in row.items():
+        print(f"{k:28s} {x}")
+    print(f"wrote {a.out}/vehicle.csv, engines.csv and the plots")
 
 
 def plots(r, out):

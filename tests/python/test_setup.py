@@ -2,7 +2,7 @@
 
 The rule under test is clang-sys' (what fmi-sys' bindgen loads): libclang.so, libclang-*.so,
 libclang.so.*, libclang-*.so.* that are 64-bit ELF files, never libclang-cpp (the C++ library
-a fresh Debian image ships on its own).
+a fresh Debian image ships on its own). libtbb (for ecospy) is what the dynamic loader finds.
 """
 
 import os
@@ -93,6 +93,18 @@ def test_ld_library_path_is_searched(tmp_path):
     path = lib(extra, "libclang-18.so.18")
     r = run(tmp_path / "empty", "--find-libclang", LD_LIBRARY_PATH=f"/nonexistent:{extra}")
     assert r.stdout.strip() == str(path)
+
+
+def test_libtbb_is_what_the_dynamic_loader_finds(tmp_path):
+    """ecospy's libecosc.so links libtbb.so.12 without an RPATH: present when dlopen finds it
+    (the real one, which scripts/setup installs), missing otherwise, provided by libtbb12."""
+    assert run(tmp_path, "libtbb").returncode == 0
+    assert run(tmp_path, "--apt", "libtbb").stdout.strip() == ""
+    r = run(tmp_path, "libtbb", FW_LIBTBB="libtbb-absent.so.12")
+    assert r.returncode == 1
+    assert "missing: libtbb.so.12" in r.stderr and "apt-get install libtbb12" in r.stderr
+    assert run(tmp_path, "--apt", "libtbb", FW_LIBTBB="libtbb-absent.so.12").stdout.split() == [
+        "libtbb12"]
 
 
 def test_the_real_machine_is_usable():

@@ -19,7 +19,10 @@ const RUNS: usize = 31;
 pub fn medians(steps: usize, h: f64) -> Option<(f64, f64)> {
     let path = ffi::target_dir().join("fmu").join("FrictionWedge.fmu");
     if !path.is_file() {
-        println!("(no {}: build it with scripts/build-fmu for the C-API figures)", path.display());
+        println!(
+            "(no {}: build it with scripts/build-fmu for the C-API figures)",
+            path.display()
+        );
         return None;
     }
     let fmu = ffi::load("FrictionWedge");
@@ -67,8 +70,14 @@ fn run(fmu: &ffi::Fmu, steps: usize, h: f64, vrs: &[u32]) -> Vec<f64> {
         );
         assert!(!c.is_null(), "fmi2Instantiate failed");
         let ok = |s: ffi::Status, what: &str| assert_eq!(s, ffi::OK, "{what}");
-        ok((f.SetupExperiment)(c, 0, 0.0, 0.0, 0, 0.0), "fmi2SetupExperiment");
-        ok((f.EnterInitializationMode)(c), "fmi2EnterInitializationMode");
+        ok(
+            (f.SetupExperiment)(c, 0, 0.0, 0.0, 0, 0.0),
+            "fmi2SetupExperiment",
+        );
+        ok(
+            (f.EnterInitializationMode)(c),
+            "fmi2EnterInitializationMode",
+        );
         ok((f.ExitInitializationMode)(c), "fmi2ExitInitializationMode");
         for k in 0..steps {
             ok((f.DoStep)(c, k as f64 * h, h, 1), "fmi2DoStep");

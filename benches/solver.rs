@@ -10,6 +10,7 @@ use std::time::Instant;
 use friction_wedge::model::Parameters;
 use friction_wedge::solver::{Event, Excitation, Method, Simulator, SolverOptions};
 
+#[path = "support/fmu_c_api.rs"]
 mod fmu_c_api;
 
 const STEPS: usize = 10_000;

@@ -6,7 +6,7 @@ use std::ffi::CString;
 use std::hint::black_box;
 use std::time::Instant;
 
-#[path = "../tests/fuzz/ffi.rs"]
+#[path = "../../tests/fuzz/ffi.rs"]
 #[allow(dead_code)]
 mod ffi;
 

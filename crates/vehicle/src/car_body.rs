@@ -14,6 +14,8 @@
 //! matrix exponential per step size advances it exactly, and Van Loan's block exponential gives
 //! the center-plate work and the damper dissipation over the step as exact quadratic forms.
 
+use std::sync::{Arc, Mutex};
+
 use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
@@ -166,6 +168,13 @@ struct StepOperators {
     dissipation: DMatrix<f64>,
 }
 
+/// The operators computed in this process, shared by all car bodies (instances, the copies a
+/// rollback restores): the key is the bits of the system matrix, the two forms and `h`, so a
+/// hit returns exactly what computing anew would. Small: a few parameter sets and step sizes.
+type OperatorKey = (Vec<u64>, u64);
+static SHARED_OPERATORS: Mutex<Vec<(OperatorKey, Arc<StepOperators>)>> = Mutex::new(Vec::new());
+const SHARED_OPERATORS_KEPT: usize = 16;
+
 /// The car body between communication points.
 #[derive(Debug, Clone)]
 pub struct CarBody {
@@ -177,7 +186,7 @@ pub struct CarBody {
     system: DMatrix<f64>,
     work_form: DMatrix<f64>,
     dissipation_form: DMatrix<f64>,
-    operators: Option<StepOperators>,
+    operators: Option<Arc<StepOperators>>,
 }
 
 /// Everything needed to rebuild a [`CarBody`] bit-identically.
@@ -376,28 +385,57 @@ impl CarBody {
             None => true,
         };
         if fresh {
-            let ah = &self.system * h;
-            let transition = ah.clone().exp();
-            let van_loan = |q: &DMatrix<f64>| -> DMatrix<f64> {
-                // exp([[−Aᵀ, Q], [0, A]] h) = [[·, G], [0, e^{Ah}]]; ∫₀ʰ e^{Aᵀs} Q e^{As} ds = e^{Ah}ᵀ G.
-                let mut c = DMatrix::<f64>::zeros(2 * N, 2 * N);
-                c.view_mut((0, 0), (N, N)).copy_from(&(-ah.transpose()));
-                c.view_mut((0, N), (N, N)).copy_from(&(q * h));
-                c.view_mut((N, N), (N, N)).copy_from(&ah);
-                let e = c.exp();
-                let g = e.view((0, N), (N, N)).into_owned();
-                transition.transpose() * g
-            };
-            let work = van_loan(&self.work_form);
-            let dissipation = van_loan(&self.dissipation_form);
-            self.operators = Some(StepOperators {
-                h,
-                transition,
-                work,
-                dissipation,
-            });
+            self.operators = Some(self.shared_operators(h));
         }
-        self.operators.as_ref()
+        self.operators.as_deref()
+    }
+
+    /// The operators of exactly `h`, from the process-wide table or computed (and kept there).
+    fn shared_operators(&self, h: f64) -> Arc<StepOperators> {
+        let key: OperatorKey = (
+            [&self.system, &self.work_form, &self.dissipation_form]
+                .iter()
+                .flat_map(|m| m.iter().map(|x| x.to_bits()))
+                .collect(),
+            h.to_bits(),
+        );
+        if let Ok(table) = SHARED_OPERATORS.lock() {
+            if let Some((_, o)) = table.iter().find(|(k, _)| *k == key) {
+                return Arc::clone(o);
+            }
+        }
+        let o = Arc::new(self.compute_operators(h));
+        if let Ok(mut table) = SHARED_OPERATORS.lock() {
+            if table.len() >= SHARED_OPERATORS_KEPT {
+                table.remove(0);
+            }
+            table.push((key, Arc::clone(&o)));
+        }
+        o
+    }
+
+    /// e^{Ah} and the Van Loan work and dissipation forms of a step of `h`.
+    fn compute_operators(&self, h: f64) -> StepOperators {
+        let ah = &self.system * h;
+        let transition = ah.clone().exp();
+        let van_loan = |q: &DMatrix<f64>| -> DMatrix<f64> {
+            // exp([[−Aᵀ, Q], [0, A]] h) = [[·, G], [0, e^{Ah}]]; ∫₀ʰ e^{Aᵀs} Q e^{As} ds = e^{Ah}ᵀ G.
+            let mut c = DMatrix::<f64>::zeros(2 * N, 2 * N);
+            c.view_mut((0, 0), (N, N)).copy_from(&(-ah.transpose()));
+            c.view_mut((0, N), (N, N)).copy_from(&(q * h));
+            c.view_mut((N, N), (N, N)).copy_from(&ah);
+            let e = c.exp();
+            let g = e.view((0, N), (N, N)).into_owned();
+            transition.transpose() * g
+        };
+        let work = van_loan(&self.work_form);
+        let dissipation = van_loan(&self.dissipation_form);
+        StepOperators {
+            h,
+            transition,
+            work,
+            dissipation,
+        }
     }
 
     fn augmented(&self, inputs: &InputJets) -> nalgebra::DVector<f64> {

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="CarBody" guid="{30c24284-84a2-f836-0c09-25a966b0e6df}" description="Rigid freight-wagon car body in bounce and pitch on front and rear center-plate spring-dampers, integrated exactly (matrix exponential) over polynomial bolster inputs" version="0.1.0" generationTool="friction_wedge fmu-build" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="CarBody" guid="{9393be78-6f4c-6f4b-ba89-ade78f719e51}" description="Rigid freight-wagon car body in bounce and pitch on front and rear center-plate spring-dampers, integrated exactly (matrix exponential) over polynomial bolster inputs" version="0.1.0" generationTool="vehicle 0.1.0 (fmi2-slave, fmu-build)" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="CarBody" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="kg"><BaseUnit kg="1"/></Unit>
@@ -23,7 +23,7 @@
     <Unit name="rad/s2"><BaseUnit s="-2" rad="1"/></Unit>
   </UnitDefinitions>
   <LogCategories>
-    <Category name="logEvents" description="Every stick/slip mode switch and other discrete events"/>
+    <Category name="logEvents" description="Discrete events (the car-body model has none)"/>
     <Category name="logStatusWarning" description="Warnings"/>
     <Category name="logStatusError" description="Errors"/>
     <Category name="logAll" description="Everything"/>

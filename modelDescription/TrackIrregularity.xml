@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="TrackIrregularity" guid="{7340bc34-ff38-9f03-a7ff-5993ade3114b}" description="Vertical track irregularity (FRA track-class PSD, seeded random phases) under the four side frames of a wagon on two bogies, with the wheelbase and bogie-spacing delays" version="0.1.0" generationTool="friction_wedge fmu-build" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="TrackIrregularity" guid="{1d357648-0313-fc10-de34-e570748abec6}" description="Vertical track irregularity (FRA track-class PSD, seeded random phases) under the four side frames of a wagon on two bogies, with the wheelbase and bogie-spacing delays" version="0.1.0" generationTool="vehicle 0.1.0 (fmi2-slave, fmu-build)" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="TrackIrregularity" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="3" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="kg"><BaseUnit kg="1"/></Unit>
@@ -23,7 +23,7 @@
     <Unit name="rad/s2"><BaseUnit s="-2" rad="1"/></Unit>
   </UnitDefinitions>
   <LogCategories>
-    <Category name="logEvents" description="Every stick/slip mode switch and other discrete events"/>
+    <Category name="logEvents" description="Discrete events (the track model has none)"/>
     <Category name="logStatusWarning" description="Warnings"/>
     <Category name="logStatusError" description="Errors"/>
     <Category name="logAll" description="Everything"/>

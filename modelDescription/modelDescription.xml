@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FrictionWedge" guid="{116154ee-91d5-2977-bb32-444bf426dd1c}" description="Vertical stick-slip dynamics of a three-piece bogie friction-wedge suspension (Lyu et al. 2021), exact at its events" version="0.1.0" generationTool="friction_wedge fmu-build" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FrictionWedge" guid="{270951da-62c3-b37e-5317-d7c2a69a30ba}" description="Vertical stick-slip dynamics of a three-piece bogie friction-wedge suspension (Lyu et al. 2021), exact at its events" version="0.1.0" generationTool="friction_wedge 0.1.0 (fmi2-slave, fmu-build)" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FrictionWedge" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="2" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="kg"><BaseUnit kg="1"/></Unit>
@@ -22,7 +22,7 @@
     <Unit name="1"><BaseUnit/></Unit>
   </UnitDefinitions>
   <LogCategories>
-    <Category name="logEvents" description="Every stick/slip mode switch and other discrete events"/>
+    <Category name="logEvents" description="Every stick/slip mode switch, with its time, kind and bolster displacement"/>
     <Category name="logStatusWarning" description="Warnings"/>
     <Category name="logStatusError" description="Errors"/>
     <Category name="logAll" description="Everything"/>

@@ -175,6 +175,8 @@ pub static INFO: ModelInfo = ModelInfo {
     units: &UNITS,
     default_experiment: (0.0, 2.0, 0.001),
     max_output_derivative_order: 2,
+    events_description: "Every stick/slip mode switch, with its time, kind and bolster displacement",
+    generation_tool: concat!(env!("CARGO_PKG_NAME"), " ", env!("CARGO_PKG_VERSION"), " (fmi2-slave, fmu-build)"),
 };
 
 /// Format version of the model part of the FMU state.

@@ -4,16 +4,18 @@ use std::fmt::Write;
 
 use super::variables::{BaseType, Causality, Kind, ModelInfo, Variability};
 
-/// Log categories every FMU of this layer offers.
-pub const LOG_CATEGORIES: [(&str, &str); 4] = [
-    (
-        "logEvents",
-        "Every stick/slip mode switch and other discrete events",
-    ),
-    ("logStatusWarning", "Warnings"),
-    ("logStatusError", "Errors"),
-    ("logAll", "Everything"),
-];
+/// Log categories every FMU of this layer offers; `logEvents` is described by the model
+/// ([`ModelInfo::events_description`]).
+pub const LOG_CATEGORIES: [&str; 4] = ["logEvents", "logStatusWarning", "logStatusError", "logAll"];
+
+fn category_description<'a>(m: &'a ModelInfo, name: &str) -> &'a str {
+    match name {
+        "logEvents" => m.events_description,
+        "logStatusWarning" => "Warnings",
+        "logStatusError" => "Errors",
+        _ => "Everything",
+    }
+}
 
 fn escape(s: &str) -> String {
     s.replace('&', "&amp;")
@@ -65,9 +67,10 @@ fn render(m: &ModelInfo, guid: &str) -> String {
     let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
     let _ = writeln!(
         x,
-        r#"<fmiModelDescription fmiVersion="2.0" modelName="{id}" guid="{guid}" description="{}" version="{}" generationTool="friction_wedge fmu-build" variableNamingConvention="structured" numberOfEventIndicators="0">"#,
+        r#"<fmiModelDescription fmiVersion="2.0" modelName="{id}" guid="{guid}" description="{}" version="{}" generationTool="{}" variableNamingConvention="structured" numberOfEventIndicators="0">"#,
         escape(m.description),
-        m.version
+        m.version,
+        escape(m.generation_tool)
     );
     let _ = writeln!(
         x,
@@ -107,7 +110,8 @@ fn render(m: &ModelInfo, guid: &str) -> String {
     }
     let _ = writeln!(x, "  </UnitDefinitions>");
     let _ = writeln!(x, "  <LogCategories>");
-    for (name, d) in LOG_CATEGORIES {
+    for name in LOG_CATEGORIES {
+        let d = escape(category_description(m, name));
         let _ = writeln!(x, r#"    <Category name="{name}" description="{d}"/>"#);
     }
     let _ = writeln!(x, "  </LogCategories>");

@@ -3,7 +3,8 @@
 
 use serde::{de::DeserializeOwned, Serialize};
 
-const MAGIC: &[u8; 8] = b"FWFMUST\0";
+/// The layer's mark (the model is named in the payload).
+const MAGIC: &[u8; 8] = b"F2SLAVE\0";
 const HEADER: usize = 8 + 2 + 4;
 
 /// Wraps a serde payload into a blob.

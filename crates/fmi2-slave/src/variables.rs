@@ -111,6 +111,10 @@ pub struct ModelInfo {
     pub default_experiment: (f64, f64, f64),
     /// Largest order served by fmi2GetRealOutputDerivatives.
     pub max_output_derivative_order: u32,
+    /// What the model logs under `logEvents` (the category's description).
+    pub events_description: &'static str,
+    /// `generationTool` of modelDescription.xml: the model's crate and version.
+    pub generation_tool: &'static str,
 }
 
 impl ModelInfo {

@@ -26,6 +26,8 @@ static INFO: ModelInfo = ModelInfo {
     units: &UNITS,
     default_experiment: (0.0, 1.0, 0.1),
     max_output_derivative_order: 0,
+    events_description: "none",
+    generation_tool: "fmi2-slave tests",
 };
 
 #[derive(Clone, Default)]
@@ -302,4 +304,29 @@ fn freed_and_foreign_pointers_are_refused_without_being_dereferenced() {
         junk.iter().all(|b| *b == 0),
         "a foreign pointer was written through"
     );
+}
+
+/// The layer knows no model: the `logEvents` description and `generationTool` come from the
+/// model's `ModelInfo`, and nothing of the friction-wedge model leaks into another model's XML
+/// or state.
+#[test]
+fn model_description_and_state_name_only_the_model() {
+    let xml = fmi2_slave::model_description::xml(&INFO);
+    assert!(
+        xml.contains(r#"generationTool="fmi2-slave tests""#),
+        "{xml}"
+    );
+    assert!(
+        xml.contains(r#"<Category name="logEvents" description="none"/>"#),
+        "{xml}"
+    );
+    let blob = fmi2_slave::state_blob::encode("Panicky", 1, &0u8);
+    for text in [
+        xml.to_lowercase(),
+        String::from_utf8_lossy(&blob).to_lowercase(),
+    ] {
+        for word in ["stick", "friction", "wedge", "fwfmu"] {
+            assert!(!text.contains(word), "'{word}' in {text}");
+        }
+    }
 }

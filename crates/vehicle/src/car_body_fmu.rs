@@ -116,6 +116,8 @@ pub static INFO: ModelInfo = ModelInfo {
     units: &UNITS,
     default_experiment: (0.0, 10.0, 0.001),
     max_output_derivative_order: 0,
+    events_description: "Discrete events (the car-body model has none)",
+    generation_tool: concat!(env!("CARGO_PKG_NAME"), " ", env!("CARGO_PKG_VERSION"), " (fmi2-slave, fmu-build)"),
 };
 
 const STATE_VERSION: u16 = 2;

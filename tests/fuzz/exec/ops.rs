@@ -741,11 +741,11 @@ impl<'a> Exec<'a> {
                             Some((b.lib, b.info)),
                             format!("blob#{}", self.blobs.len() - 1),
                         ),
-                        None => (b"FWFMUST\0no blob yet".to_vec(), None, "junk bytes".into()),
+                        None => (b"F2SLAVE\0no blob yet".to_vec(), None, "junk bytes".into()),
                     },
                     BlobSel::Any(k) => {
                         if self.blobs.is_empty() {
-                            (b"FWFMUST\0no blob yet".to_vec(), None, "junk bytes".into())
+                            (b"F2SLAVE\0no blob yet".to_vec(), None, "junk bytes".into())
                         } else {
                             let i = *k as usize % self.blobs.len();
                             let b = &self.blobs[i];

@@ -163,7 +163,7 @@ def lsoda(case):
             f = case.law[mode][0]
             d = mode
 
-            def rhs(s, x):
+            def rhs(s, x, d=d, f=f):  # bound now: solve_ivp calls it within this pass
                 return [x[1], case.forcing(d, s) - f * x[0]]
 
             def stop(s, x):
@@ -177,10 +177,10 @@ def lsoda(case):
             def rhs(s, x):
                 return [0.0, 0.0]
 
-            def up(s, x):
+            def up(s, x, y_s=y_s):
                 return -case.rest_acceleration(1, y_s, s)
 
-            def down(s, x):
+            def down(s, x, y_s=y_s):
                 return case.rest_acceleration(-1, y_s, s)
 
             up.terminal = down.terminal = True

@@ -330,7 +330,6 @@ def steady_state(params: dict | None = None, samples: int = 1000, max_periods: i
         res.update(inst.get(CALCULATED_VARS))
         k = 0
         prev = inst.get(bnames)
-        prev_period = None
         converged = False
         max_dy = math.inf
         last = None

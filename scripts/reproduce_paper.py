@@ -286,7 +286,7 @@ def fig09(out, results, calc):
     write_csv(out / "fig09.csv", header, rows)
     R = np.array([[x if not isinstance(x, str) else np.nan for x in r[:9]] for r in rows],
                  dtype=float)
-    psi, hb, hb23, num, numoff = R[:, 0], R[:, 3], R[:, 5], R[:, 6], R[:, 7]
+    psi, hb, num, numoff = R[:, 0], R[:, 3], R[:, 6], R[:, 7]
     cl = np.array([r[10] for r in rows])
     conv = np.array([r[11] for r in rows])
     perm = np.array([r[9] == "permanent" for r in rows])
@@ -475,8 +475,8 @@ def regime_map(out, name, results, xkey, xs, ykey, ys, xlabel, ylabel, title, ke
                        shading="flat")
     fig.colorbar(pc, ax=ax, label="fraction of a steady-state period spent stuck")
     seen = set()
-    for i, yv in enumerate(ys):
-        for j, xv in enumerate(xs):
+    for yv in ys:
+        for xv in xs:
             r = results[keyfn(xv, yv)]
             if "error" in r:
                 ax.text(xv, yv, "n/a", ha="center", va="center", fontsize=6, color="k")

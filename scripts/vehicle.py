@@ -258,10 +258,11 @@ class Wagon:
         if derivatives is not None:
             r, o, v = [], [], []
             for k, (dd, dv) in enumerate(derivatives):
-                for order, x in enumerate(dd, 1):
-                    r.append(self.cb_in[k][0]); o.append(order); v.append(x)
-                for order, x in enumerate(dv, 1):
-                    r.append(self.cb_in[k][1]); o.append(order); v.append(x)
+                for slot, jet in ((0, dd), (1, dv)):
+                    for order, x in enumerate(jet, 1):
+                        r.append(self.cb_in[k][slot])
+                        o.append(order)
+                        v.append(x)
             self.cb.fmu.setRealInputDerivatives(r, o, v)
 
     def car_forces(self):

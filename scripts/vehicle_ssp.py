@@ -132,8 +132,11 @@ def ssv_xml(comps) -> str:
     return "\n".join(lines)
 
 
-def write_ssp(path=os.path.join(v.FMU_DIR, "Wagon.ssp"), fmu_dir=v.FMU_DIR,
-              proxy: bool = False, **model) -> str:
+#: Where write_ssp() writes the package by default.
+SSP_PATH = os.path.join(v.FMU_DIR, "Wagon.ssp")
+
+
+def write_ssp(path=SSP_PATH, fmu_dir=v.FMU_DIR, proxy: bool = False, **model) -> str:
     """`model`: car, susp, track as for components() (default: the wagon of vehicle.py)."""
     comps = components(**model)
     with zipfile.ZipFile(path, "w", zipfile.ZIP_DEFLATED) as z:

@@ -73,7 +73,7 @@ def _run(slave, rows, rng: random.Random | None):
     last set. ``rng`` None: the reference (one call, table order, nothing else)."""
     vrs = [slave.vr(n) for n in INPUTS]
     out = []
-    for k, row in enumerate(rows):
+    for row in rows:
         if rng is None:
             slave.fmu.setReal(vrs, row)
         else:

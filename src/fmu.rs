@@ -176,7 +176,7 @@ pub static INFO: ModelInfo = ModelInfo {
     default_experiment: (0.0, 2.0, 0.001),
     max_output_derivative_order: 2,
     events_description: "Every stick/slip mode switch, with its time, kind and bolster displacement",
-    generation_tool: concat!(env!("CARGO_PKG_NAME"), " ", env!("CARGO_PKG_VERSION"), " (fmi2-slave, fmu-build)"),
+    generation_tool: fmi2_slave::generation_tool!(),
 };
 
 /// Format version of the model part of the FMU state.
@@ -610,7 +610,7 @@ impl SlaveModel for FrictionWedge {
     fn real_output_derivative(&self, r: u32, order: i32) -> Result<f64, String> {
         let sim = self.settled().ok_or("the simulation is not initialized")?;
         let sim = sim.as_ref();
-        let o = &self.current_outputs()?;
+        let o = &sim.outputs();
         let k = order as usize;
         let p = sim.parameters();
         let gam = p.wedge_displacement_ratio();

@@ -19,6 +19,11 @@ use fmi::traits::{FmiImport, FmiStatus};
 use friction_wedge::model::Parameters;
 use friction_wedge::solver::{Excitation, Simulator, SolverOptions};
 
+/// The C host of the fuzzer; here only for the target directory.
+#[path = "fuzz/ffi.rs"]
+#[allow(dead_code)]
+mod ffi;
+
 /// Communication step of every run [s].
 const H: f64 = 1e-3;
 /// Steps of the 2 s default experiment.
@@ -36,21 +41,8 @@ fn tc(k: usize) -> f64 {
 // Locating and loading the FMU
 // ---------------------------------------------------------------------------------------
 
-fn target_dir() -> PathBuf {
-    let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let dir = std::env::var_os("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .or_else(|| option_env!("CARGO_TARGET_DIR").map(PathBuf::from))
-        .unwrap_or_else(|| manifest.join("target"));
-    if dir.is_absolute() {
-        dir
-    } else {
-        manifest.join(dir)
-    }
-}
-
 fn fmu_path() -> PathBuf {
-    let p = target_dir().join("fmu").join("FrictionWedge.fmu");
+    let p = ffi::target_dir().join("fmu").join("FrictionWedge.fmu");
     if !p.is_file() {
         panic!(
             "the built FMU is missing: {} does not exist.\n\

@@ -94,6 +94,20 @@ pub trait SlaveModel: Sized + Clone {
     fn restore(bytes: &[u8]) -> Result<Self, String>;
 }
 
+/// `generationTool` for a model's [`variables::ModelInfo`]: the name and version of the crate
+/// that invokes it (expanded there), and this layer.
+#[macro_export]
+macro_rules! generation_tool {
+    () => {
+        concat!(
+            env!("CARGO_PKG_NAME"),
+            " ",
+            env!("CARGO_PKG_VERSION"),
+            " (fmi2-slave, fmu-build)"
+        )
+    };
+}
+
 #[doc(hidden)]
 pub use fmi_sys;
 

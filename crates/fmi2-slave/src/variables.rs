@@ -113,7 +113,8 @@ pub struct ModelInfo {
     pub max_output_derivative_order: u32,
     /// What the model logs under `logEvents` (the category's description).
     pub events_description: &'static str,
-    /// `generationTool` of modelDescription.xml: the model's crate and version.
+    /// `generationTool` of modelDescription.xml: the model's crate and version
+    /// ([`generation_tool!`](crate::generation_tool)).
     pub generation_tool: &'static str,
 }
 

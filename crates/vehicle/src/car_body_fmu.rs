@@ -117,7 +117,7 @@ pub static INFO: ModelInfo = ModelInfo {
     default_experiment: (0.0, 10.0, 0.001),
     max_output_derivative_order: 0,
     events_description: "Discrete events (the car-body model has none)",
-    generation_tool: concat!(env!("CARGO_PKG_NAME"), " ", env!("CARGO_PKG_VERSION"), " (fmi2-slave, fmu-build)"),
+    generation_tool: fmi2_slave::generation_tool!(),
 };
 
 const STATE_VERSION: u16 = 2;

@@ -87,6 +87,11 @@ fn main() {
         ..SolverOptions::default()
     };
     let with_stats = SolverOptions::default();
+    // What the FMU runs by default: statistics, and the exact time of any loss of contact.
+    let fmu_setting = SolverOptions {
+        stop_at_contact_loss: true,
+        ..SolverOptions::default()
+    };
     let rk4 = SolverOptions {
         method: Method::PaperRk4,
         track_statistics: false,
@@ -94,11 +99,14 @@ fn main() {
     };
     // `SOLVER_BENCH_PROFILE=N`: only N exact runs, nothing else (for callgrind instruction
     // counts: `SOLVER_BENCH_PROFILE=1 valgrind --tool=callgrind target/release/deps/solver-*`;
-    // `=stats:N` runs the FMU's setting instead).
+    // `=stats:N` runs with the statistics, `=fmu:N` with the FMU's default options).
     if let Ok(spec) = std::env::var("SOLVER_BENCH_PROFILE") {
-        let (opts, n) = match spec.strip_prefix("stats:") {
-            Some(n) => (with_stats, n),
-            None => (exact, spec.as_str()),
+        let (opts, n) = if let Some(n) = spec.strip_prefix("stats:") {
+            (with_stats, n)
+        } else if let Some(n) = spec.strip_prefix("fmu:") {
+            (fmu_setting, n)
+        } else {
+            (exact, spec.as_str())
         };
         let n: usize = n.parse().unwrap_or(1);
         let mut events = 0;
@@ -155,6 +163,11 @@ fn main() {
         (
             "exact solver + friction energy and RMS statistics (the FMU's setting)",
             with_stats,
+            51,
+        ),
+        (
+            "exact solver + statistics + contact-loss search",
+            fmu_setting,
             51,
         ),
         ("paper's RK4 (0.001 in tau)", rk4, 11),

@@ -187,7 +187,6 @@ const MODEL_STATE_VERSION: u16 = 3;
 pub struct FrictionWedge {
     settings: Settings,
     sim: Option<Simulator>,
-    outputs: Outputs,
     harmonic_balance: Option<HarmonicBalance>,
     contact_loss_episode: bool,
     /// Inputs (or their derivatives) set since the last step or initialization: the simulator
@@ -195,8 +194,12 @@ pub struct FrictionWedge {
     /// instant, when they are used (the next `fmi2DoStep`, or a read of the outputs), so it
     /// never depends on the order or grouping of the set calls.
     inputs_pending: bool,
-    /// The outputs with the pending inputs applied, once computed.
-    pending_outputs: Cell<Option<Outputs>>,
+    /// The outputs now (with the pending inputs applied), computed when first read after a
+    /// step or a set of an input: a step costs nothing for outputs nobody reads.
+    outputs: Cell<Option<Outputs>>,
+    /// No input set since the last step, whose inputs were constants: the next step's are
+    /// the same constants (`!inputs_pending` and constant simulator inputs, kept at hand).
+    steady_inputs: bool,
 }
 
 /// Parameters, choices and inputs: everything the host sets.
@@ -350,18 +353,22 @@ impl FrictionWedge {
         self.settings.simulator()
     }
 
-    fn refresh_outputs(&mut self) {
-        if let Some(sim) = &self.sim {
-            self.outputs = sim.outputs();
-        }
-    }
-
     /// Records that an input changed; the simulator sees it when it is used.
     fn mark_inputs_pending(&mut self) {
         if self.sim.is_some() {
             self.inputs_pending = true;
-            self.pending_outputs.set(None);
+            self.steady_inputs = false;
+            self.outputs.set(None);
         }
+    }
+
+    /// Recomputes [`FrictionWedge::steady_inputs`] after the simulator's inputs changed.
+    fn update_steady_inputs(&mut self) {
+        self.steady_inputs = !self.inputs_pending
+            && self
+                .sim
+                .as_ref()
+                .is_some_and(|sim| sim.state().inputs.is_constant());
     }
 
     /// The simulator with every input set so far applied (the stick rule decides at rest).
@@ -376,17 +383,14 @@ impl FrictionWedge {
     }
 
     fn current_outputs(&self) -> Result<Outputs, String> {
-        if self.sim.is_none() {
-            return Ok(self.provisional()?.outputs());
-        }
-        if !self.inputs_pending {
-            return Ok(self.outputs);
-        }
-        if let Some(o) = self.pending_outputs.get() {
+        if let Some(o) = self.outputs.get() {
             return Ok(o);
         }
-        let o = self.settled().map_or(self.outputs, |s| s.outputs());
-        self.pending_outputs.set(Some(o));
+        let o = match self.settled() {
+            Some(sim) => sim.outputs(),
+            None => return Ok(self.provisional()?.outputs()),
+        };
+        self.outputs.set(Some(o));
         Ok(o)
     }
 
@@ -440,6 +444,133 @@ impl FrictionWedge {
             _ => return Err(format!("value reference {r} is not a calculated parameter")),
         })
     }
+
+    /// A step on the certified grid path, when it applies: the inputs the same functions of
+    /// time as in the last step, no loss of contact going on, `tc + h` within the horizon of
+    /// the cached closed form. Nothing can go wrong there but a state beyond its bound, and
+    /// then everything is put back. `None`, with nothing done, otherwise.
+    #[inline(always)]
+    fn grid_step(&mut self, h: f64) -> Option<Result<(), String>> {
+        if self.contact_loss_episode {
+            return None;
+        }
+        let sim = self.sim.as_mut()?;
+        if !sim.options().stop_at_contact_loss {
+            return None;
+        }
+        let t0 = sim.state().time;
+        // Nothing set since a step with constant inputs: the same constants (no new
+        // trajectory to build and compare).
+        debug_assert_eq!(
+            self.steady_inputs,
+            !self.inputs_pending && sim.state().inputs.is_constant()
+        );
+        let inputs = if self.steady_inputs {
+            None
+        } else {
+            let inputs = self.settings.trajectory(t0);
+            if !sim.state().inputs.same_function(&inputs) {
+                return None;
+            }
+            Some(inputs)
+        };
+        let done = sim.try_grid_advance(t0 + h, |state| {
+            state
+                .check_bounded()
+                .map_err(|e| format!("the step is refused: {}", e.message))
+        })?;
+        if done.is_ok() {
+            if let Some(inputs) = inputs {
+                // The same functions: this only moves their reference time.
+                sim.set_inputs(inputs);
+                self.inputs_pending = false;
+                self.settings.input_derivatives = [[0.0; 3]; 4];
+                self.update_steady_inputs();
+            }
+            self.outputs.set(None);
+        }
+        Some(done)
+    }
+
+    /// A step through events, searches and contact losses (`self` is a copy the caller
+    /// drops when this fails).
+    fn step_through(&mut self, h: f64, log: Log) -> Result<StepOutcome, String> {
+        let discard = self.settings.contact_loss_action == 1;
+        let quiet = self.settings.contact_loss_action == 2;
+        let Some(sim) = self.sim.as_mut() else {
+            return Err("the simulation is not initialized".into());
+        };
+        let t0 = sim.state().time;
+        let t_end = t0 + h;
+        sim.set_inputs(self.settings.trajectory(t0));
+        self.inputs_pending = false;
+        self.outputs.set(None);
+        // Stop at a loss of contact unless one is already going on (and being tolerated).
+        let mut opts = *sim.options();
+        opts.stop_at_contact_loss = discard || !self.contact_loss_episode;
+        sim.set_options(opts);
+        let mut warned = false;
+        let events_on = log.enabled(LogCategory::Events);
+        let mut on_event = |e: &Event| {
+            if events_on {
+                log.log(LogCategory::Events, &describe(e));
+            }
+        };
+        loop {
+            match sim.advance_to(t_end, &mut on_event) {
+                // `do_step` drops this copy of the model.
+                Err(e) => return Err(e.message),
+                Ok(Advance::Completed) => break,
+                Ok(Advance::ContactLost { time }) if discard => {
+                    self.settings.input_derivatives = [[0.0; 3]; 4];
+                    self.update_steady_inputs();
+                    log.log(
+                        LogCategory::Warning,
+                        &format!(
+                            "t = {time:.15} s: a normal force turned negative, the bilateral contact \
+                             model is invalid (contact_loss_action = 1: fmi2Discard)"
+                        ),
+                    );
+                    return Ok(StepOutcome::Discarded {
+                        last_successful_time: time,
+                    });
+                }
+                Ok(Advance::ContactLost { time }) => {
+                    log.log(
+                        if quiet {
+                            LogCategory::Notice
+                        } else {
+                            LogCategory::Warning
+                        },
+                        &format!(
+                            "t = {time:.15} s: contact lost (a normal force turned negative); the \
+                             bilateral model is invalid while contact_lost = true (warned once per \
+                             episode)"
+                        ),
+                    );
+                    self.contact_loss_episode = true;
+                    warned = !quiet;
+                    let mut opts = *sim.options();
+                    opts.stop_at_contact_loss = false;
+                    sim.set_options(opts);
+                }
+            }
+        }
+        // The inputs keep this step's polynomials until the host sets new values, so the
+        // outputs at tc + h are those of the trajectory just integrated.
+        self.settings.input_derivatives = [[0.0; 3]; 4];
+        // An episode ends when every normal force presses again (without one, the step
+        // stopped at any loss of contact).
+        if self.contact_loss_episode && !self.current_outputs()?.contact_lost {
+            self.contact_loss_episode = false;
+        }
+        self.update_steady_inputs();
+        Ok(if warned {
+            StepOutcome::CompletedWithWarning
+        } else {
+            StepOutcome::Completed
+        })
+    }
 }
 
 fn harmonic_balance(sim: &Simulator) -> Option<HarmonicBalance> {
@@ -487,11 +618,11 @@ impl SlaveModel for FrictionWedge {
                 input_derivatives: [[0.0; 3]; 4],
             },
             sim: None,
-            outputs: Outputs::default(),
             harmonic_balance: None,
             contact_loss_episode: false,
             inputs_pending: false,
-            pending_outputs: Cell::new(None),
+            outputs: Cell::new(None),
+            steady_inputs: false,
         }
     }
 
@@ -517,6 +648,15 @@ impl SlaveModel for FrictionWedge {
             vr::BOLSTER_STATIC_LOAD => s.static_load,
             r if input_index(r).is_some() => input_index(r).map_or(0.0, |k| s.inputs[k]),
             r if (140..160).contains(&r) => self.calculated(r)?,
+            // Pending inputs change the mode and forces at once, never the state.
+            vr::BOLSTER_DISPLACEMENT | vr::BOLSTER_VELOCITY if self.sim.is_some() => {
+                let state = self.sim.as_ref().map(|sim| sim.state());
+                match (r, state) {
+                    (vr::BOLSTER_DISPLACEMENT, Some(st)) => st.bolster_displacement,
+                    (_, Some(st)) => st.bolster_velocity,
+                    _ => 0.0,
+                }
+            }
             r => {
                 let o = self.current_outputs()?;
                 Self::real_output(&o, r)
@@ -670,8 +810,8 @@ impl SlaveModel for FrictionWedge {
         let mut sim = self.settings.simulator()?;
         sim.start_at(start_time).map_err(|e| e.message)?;
         self.harmonic_balance = harmonic_balance(&sim);
-        self.outputs = sim.outputs();
-        if self.outputs.contact_lost {
+        self.outputs.set(None);
+        if sim.outputs().contact_lost {
             log.log(
                 if self.settings.contact_loss_action == 2 {
                     LogCategory::Notice
@@ -683,6 +823,7 @@ impl SlaveModel for FrictionWedge {
             self.contact_loss_episode = true;
         }
         self.sim = Some(sim);
+        self.update_steady_inputs();
         Ok(())
     }
 
@@ -691,95 +832,25 @@ impl SlaveModel for FrictionWedge {
     }
 
     fn do_step(&mut self, h: f64, log: Log) -> Result<StepOutcome, String> {
-        let discard = self.settings.contact_loss_action == 1;
-        let quiet = self.settings.contact_loss_action == 2;
-        let Some(sim) = self.sim.as_mut() else {
-            return Err("the simulation is not initialized".into());
-        };
-        let t0 = sim.state().time;
-        let t_end = t0 + h;
-        sim.set_inputs(self.settings.trajectory(t0));
-        self.inputs_pending = false;
-        self.pending_outputs.set(None);
-        // Stop at a loss of contact unless one is already going on (and being tolerated).
-        let mut opts = *sim.options();
-        opts.stop_at_contact_loss = discard || !self.contact_loss_episode;
-        sim.set_options(opts);
-        let mut warned = false;
-        let events_on = log.enabled(LogCategory::Events);
-        let mut on_event = |e: &Event| {
-            if events_on {
-                log.log(LogCategory::Events, &describe(e));
-            }
-        };
-        loop {
-            match sim.advance_to(t_end, &mut on_event) {
-                // The generic layer restores the instance as it was before the step.
-                Err(e) => return Err(e.message),
-                Ok(Advance::Completed) => break,
-                Ok(Advance::ContactLost { time }) if discard => {
-                    self.outputs = sim.outputs();
-                    self.settings.input_derivatives = [[0.0; 3]; 4];
-                    log.log(
-                        LogCategory::Warning,
-                        &format!(
-                            "t = {time:.15} s: a normal force turned negative, the bilateral contact \
-                             model is invalid (contact_loss_action = 1: fmi2Discard)"
-                        ),
-                    );
-                    return Ok(StepOutcome::Discarded {
-                        last_successful_time: time,
-                    });
-                }
-                Ok(Advance::ContactLost { time }) => {
-                    log.log(
-                        if quiet {
-                            LogCategory::Notice
-                        } else {
-                            LogCategory::Warning
-                        },
-                        &format!(
-                            "t = {time:.15} s: contact lost (a normal force turned negative); the \
-                             bilateral model is invalid while contact_lost = true (warned once per \
-                             episode)"
-                        ),
-                    );
-                    self.contact_loss_episode = true;
-                    warned = !quiet;
-                    let mut opts = *sim.options();
-                    opts.stop_at_contact_loss = false;
-                    sim.set_options(opts);
-                }
-            }
+        if let Some(done) = self.grid_step(h) {
+            return done.map(|()| StepOutcome::Completed);
         }
-        // The inputs keep this step's polynomials until the host sets new values, so the
-        // outputs at tc + h are those of the trajectory just integrated.
-        self.settings.input_derivatives = [[0.0; 3]; 4];
-        self.refresh_outputs();
-        if !self.outputs.contact_lost {
-            self.contact_loss_episode = false;
-        }
-        Ok(if warned {
-            StepOutcome::CompletedWithWarning
-        } else {
-            StepOutcome::Completed
-        })
+        // Off the grid path a step may fail anywhere: it runs on a copy that replaces the
+        // model only when it succeeds.
+        let mut next = self.clone();
+        let outcome = next.step_through(h, log)?;
+        next.check_outputs()
+            .map_err(|e| format!("the step is refused: {e}"))?;
+        *self = next;
+        Ok(outcome)
     }
 
     fn check_outputs(&self) -> Result<(), String> {
-        if self.sim.is_none() {
-            return Ok(());
+        // Every output is finite while the state is bounded (`SolverState::check_bounded`).
+        match &self.sim {
+            Some(sim) => sim.state().check_bounded().map_err(|e| e.message),
+            None => Ok(()),
         }
-        // The cached outputs, without the copies of `get_real`.
-        let o = self.current_outputs()?;
-        for v in INFO.variables.iter().filter(|v| v.causality == C::Output) {
-            if let Some(x) = Self::real_output(&o, v.value_reference) {
-                if !x.is_finite() {
-                    return Err(format!("output {} would be {x}", v.name));
-                }
-            }
-        }
-        Ok(())
     }
 
     fn save(&self) -> Vec<u8> {
@@ -802,8 +873,8 @@ impl SlaveModel for FrictionWedge {
             let mut sim = m.settings.simulator()?;
             sim.set_state(state).map_err(|e| e.message)?;
             m.harmonic_balance = harmonic_balance(&sim);
-            m.outputs = sim.outputs();
             m.sim = Some(sim);
+            m.update_steady_inputs();
         }
         Ok(m)
     }

@@ -32,6 +32,11 @@ pub const MAX_FORCE: f64 = MASS.1 * MAX_ACCELERATION;
 /// MAX_FORCE / STIFFNESS.0 = 1e25 m), far below where squares and products overflow.
 pub const MAX_STATE: f64 = 1e100;
 
+/// Largest |time − reference time of the input polynomials| of a solver state [s]: far beyond
+/// the longest step the work limit allows (1e5 half-periods at 1e-3 rad/s, about 3e8 s), far
+/// below where a cubic input at its largest derivatives overflows.
+pub const MAX_INPUT_SPAN: f64 = 1e12;
+
 /// `v` within `[lo, hi]`.
 pub fn within(
     name: &'static str,

@@ -30,6 +30,7 @@ impl Signal {
     }
 
     /// True when the signal has a harmonic part.
+    #[inline]
     pub fn has_harmonic(&self) -> bool {
         self.omega != 0.0 && (self.cos_amplitude != 0.0 || self.sin_amplitude != 0.0)
     }

@@ -233,6 +233,53 @@ impl Grid {
     }
 }
 
+/// Everything a grid step changes, to undo it.
+#[derive(Clone, Copy)]
+struct GridUndo {
+    /// The grid's last step and rotation tolerance (the rest stays).
+    grid: (f64, f64),
+    trig: TrigCache,
+    time: f64,
+    displacement: f64,
+    velocity: f64,
+    fresh_start: bool,
+    statistics: [f64; 3],
+}
+
+impl GridUndo {
+    fn of(sim: &Simulator) -> Self {
+        let s = &sim.state;
+        Self {
+            grid: (sim.grid.s, sim.grid.tolerance),
+            trig: s.trig,
+            time: s.time,
+            displacement: s.bolster_displacement,
+            velocity: s.bolster_velocity,
+            fresh_start: s.fresh_start,
+            statistics: [
+                s.friction_energy,
+                s.integral_displacement,
+                s.integral_displacement_squared,
+            ],
+        }
+    }
+
+    fn apply(&self, sim: &mut Simulator) {
+        let s = &mut sim.state;
+        (sim.grid.s, sim.grid.tolerance) = self.grid;
+        s.trig = self.trig;
+        s.time = self.time;
+        s.bolster_displacement = self.displacement;
+        s.bolster_velocity = self.velocity;
+        s.fresh_start = self.fresh_start;
+        [
+            s.friction_energy,
+            s.integral_displacement,
+            s.integral_displacement_squared,
+        ] = self.statistics;
+    }
+}
+
 /// The friction-wedge suspension in time.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Simulator {
@@ -328,13 +375,7 @@ impl Simulator {
     /// Restarts from the initial state at `start_time` with the current inputs (their
     /// polynomials taken about `start_time`), deciding the initial mode there.
     pub fn start_at(&mut self, start_time: f64) -> Result<(), ModelError> {
-        if !start_time.is_finite() {
-            return Err(ModelError::invalid(
-                "startTime",
-                start_time,
-                "a finite number",
-            ));
-        }
+        limits::magnitude("startTime", start_time, limits::MAX_STATE, "s")?;
         self.disarm();
         let mut inputs = self.state.inputs;
         inputs.reference_time = start_time;
@@ -371,6 +412,10 @@ impl Simulator {
 
     /// Changes the options (method, stick rule, statistics, contact-loss stop) from now on.
     pub fn set_options(&mut self, options: SolverOptions) {
+        if options == self.options {
+            // Nothing to re-derive: the armed grid path stays armed.
+            return;
+        }
         self.disarm();
         if options != self.options {
             // Guards and certified horizons depend on the options.
@@ -388,28 +433,7 @@ impl Simulator {
 
     /// Replaces the state (restoring a saved one); rejects non-finite values.
     pub fn set_state(&mut self, state: SolverState) -> Result<(), ModelError> {
-        let finite = [
-            state.time,
-            state.bolster_displacement,
-            state.bolster_velocity,
-            state.friction_energy,
-            state.integral_displacement,
-            state.integral_displacement_squared,
-            state.period_integral_displacement,
-            state.period_integral_displacement_squared,
-            state.inputs.reference_time,
-        ]
-        .iter()
-        .all(|v| v.is_finite() && v.abs() <= limits::MAX_STATE);
-        if !finite {
-            return Err(ModelError::other(
-                "state",
-                format!(
-                    "the state holds a value that is not finite or beyond ±{:e}",
-                    limits::MAX_STATE
-                ),
-            ));
-        }
+        state.check_bounded()?;
         self.disarm();
         self.state = state;
         self.active = None;
@@ -420,24 +444,27 @@ impl Simulator {
     /// Sets the host inputs for the coming advance; when they describe other functions of
     /// time, the current mode's closed form is re-rooted at the current state.
     pub fn set_inputs(&mut self, inputs: InputTrajectory) {
+        if self.state.inputs.same_function(&inputs) {
+            // The same functions of time (constants, whatever their reference time): the
+            // closed form, its horizon, the forcing signals and the armed grid path still hold.
+            self.state.inputs = inputs;
+            return;
+        }
         self.disarm();
-        let changed = !self.state.inputs.same_function(&inputs);
         self.state.inputs = inputs;
         self.signals_memo.set(None);
-        if changed {
-            self.reanchor();
-            // At rest the stick rule decides with the new inputs at once, so the outputs read
-            // before the next step belong to the motion that follows.
-            if self.options.method == Method::Exact && self.state.bolster_velocity == 0.0 {
-                let (t, y) = (self.state.time, self.state.bolster_displacement);
-                let to = self.decide(y, t);
-                if to != self.state.mode {
-                    self.state.mode = to;
-                    self.state.fresh_start = to != Mode::Stick;
-                    self.state.event_count += 1;
-                    if to == Mode::Stick {
-                        self.state.stick_count += 1;
-                    }
+        self.reanchor();
+        // At rest the stick rule decides with the new inputs at once, so the outputs read
+        // before the next step belong to the motion that follows.
+        if self.options.method == Method::Exact && self.state.bolster_velocity == 0.0 {
+            let (t, y) = (self.state.time, self.state.bolster_displacement);
+            let to = self.decide(y, t);
+            if to != self.state.mode {
+                self.state.mode = to;
+                self.state.fresh_start = to != Mode::Stick;
+                self.state.event_count += 1;
+                if to == Mode::Stick {
+                    self.state.stick_count += 1;
                 }
             }
         }
@@ -469,6 +496,24 @@ impl Simulator {
             return Ok(Advance::Completed);
         }
         self.advance_slow(t_end, on_event)
+    }
+
+    /// The grid path of [`Simulator::advance_to`] as a transaction: when `t_end` is within the
+    /// certified horizon of the cached closed form (no event, no period boundary, nothing to
+    /// integrate), advances there and keeps the step if `accept` takes the new state, else
+    /// puts everything back as it was. `None`, with nothing done, off the grid path.
+    #[inline(always)]
+    pub fn try_grid_advance<E>(
+        &mut self,
+        t_end: f64,
+        accept: impl FnOnce(&SolverState) -> Result<(), E>,
+    ) -> Option<Result<(), E>> {
+        if !(t_end >= self.state.time && t_end - self.grid.anchor <= self.grid.limit) {
+            return None;
+        }
+        let undo = GridUndo::of(self);
+        self.grid_step(t_end);
+        Some(accept(&self.state).inspect_err(|_| undo.apply(self)))
     }
 
     /// [`Simulator::advance_to`] off the grid path: disarmed, through the pieces, rearmed.

@@ -3,6 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{Mode, Signal};
+use crate::model::{limits, ModelError};
 
 /// Where the side-frame motion comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -80,6 +81,19 @@ pub struct Anchor {
 }
 
 impl InputTrajectory {
+    /// True when every input is a constant.
+    #[inline]
+    pub fn is_constant(&self) -> bool {
+        let constant = |s: &Signal| {
+            let [_, a, b, c] = s.poly;
+            !s.has_harmonic() & (a == 0.0) & (b == 0.0) & (c == 0.0)
+        };
+        constant(&self.side_frame_displacement)
+            & constant(&self.side_frame_velocity)
+            & constant(&self.side_frame_acceleration)
+            & constant(&self.bolster_external_force)
+    }
+
     /// True when both describe the same functions of time (constant signals match whatever
     /// their reference time).
     pub fn same_function(&self, other: &InputTrajectory) -> bool {
@@ -95,9 +109,7 @@ impl InputTrajectory {
             ),
             (&self.bolster_external_force, &other.bolster_external_force),
         ];
-        let constant = |s: &Signal| !s.has_harmonic() && s.poly[1..] == [0.0; 3];
-        let all_constant = pairs.iter().all(|(a, b)| constant(a) && constant(b));
-        if all_constant {
+        if self.is_constant() && other.is_constant() {
             pairs.iter().all(|(a, b)| a.poly[0] == b.poly[0])
         } else {
             self == other
@@ -178,6 +190,78 @@ pub struct SolverState {
 }
 
 impl SolverState {
+    /// `Ok` when every continuous quantity (time, displacement, velocity, the integrals) is
+    /// finite and within ±[`limits::MAX_STATE`], and the inputs' reference time within
+    /// [`limits::MAX_INPUT_SPAN`] of the time: with valid parameters and bounded inputs, every
+    /// output is then finite (each is a sum of products of these, the parameters and the
+    /// inputs; the property test `tests/output_bounds.rs` checks it over the whole ranges).
+    #[inline]
+    pub fn check_bounded(&self) -> Result<(), ModelError> {
+        let span =
+            (self.time - self.inputs.reference_time) * (limits::MAX_STATE / limits::MAX_INPUT_SPAN);
+        let values = [
+            span,
+            self.time,
+            self.bolster_displacement,
+            self.bolster_velocity,
+            self.friction_energy,
+            self.integral_displacement,
+            self.integral_displacement_squared,
+            self.period_integral_displacement,
+            self.period_integral_displacement_squared,
+            self.inputs.reference_time,
+        ];
+        // NaN fails the comparison; one pass without branches.
+        if values
+            .iter()
+            .fold(true, |ok, v| ok & (v.abs() <= limits::MAX_STATE))
+        {
+            Ok(())
+        } else {
+            Err(self.unbounded(&values))
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn unbounded(&self, values: &[f64; 10]) -> ModelError {
+        const NAMES: [&str; 10] = [
+            "",
+            "time",
+            "bolster_displacement",
+            "bolster_velocity",
+            "friction_energy",
+            "integral_displacement",
+            "integral_displacement_squared",
+            "period_integral_displacement",
+            "period_integral_displacement_squared",
+            "inputs.reference_time",
+        ];
+        let culprit = NAMES
+            .iter()
+            .zip(values)
+            .position(|(_, v)| v.is_nan() || v.abs() > limits::MAX_STATE);
+        let message = match culprit {
+            Some(0) => format!(
+                "the state's time {:e} s is further than {:e} s from the inputs' reference_time \
+                 {:e} s",
+                self.time,
+                limits::MAX_INPUT_SPAN,
+                self.inputs.reference_time
+            ),
+            k => {
+                let k = k.unwrap_or(1);
+                format!(
+                    "the state's {} = {:e} is not finite or beyond ±{:e}",
+                    NAMES[k],
+                    values[k],
+                    limits::MAX_STATE
+                )
+            }
+        };
+        ModelError::other("state", message)
+    }
+
     /// At rest or moving at `t = 0`; the mode is decided by the simulator.
     pub fn initial(displacement: f64, velocity: f64) -> Self {
         Self {

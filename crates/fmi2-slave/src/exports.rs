@@ -6,24 +6,59 @@
 use std::collections::BTreeSet;
 use std::ffi::{c_char, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 use fmi_sys::fmi2::*;
 
 use super::instance::{Instance, SavedState, Status};
 use super::logging::{LogCategory, Logger};
-use super::variables::BaseType;
+use super::variables::{BaseType, ModelInfo};
 use super::SlaveModel;
 
 /// Addresses of the live instances of this process.
 static LIVE: Mutex<BTreeSet<usize>> = Mutex::new(BTreeSet::new());
 
+/// The address last found live (0: none), written only under the `LIVE` lock and cleared
+/// there when that instance is freed: while it holds an address, that instance is live. Most
+/// calls come one instance at a time and skip the lock.
+static LAST_LIVE: AtomicUsize = AtomicUsize::new(0);
+
+#[inline]
 fn is_live(c: fmi2Component) -> bool {
-    !c.is_null()
-        && LIVE
-            .lock()
-            .map(|s| s.contains(&(c as usize)))
-            .unwrap_or(false)
+    let address = c as usize;
+    address != 0 && (LAST_LIVE.load(Ordering::Acquire) == address || is_live_locked(address))
+}
+
+#[inline(never)]
+fn is_live_locked(address: usize) -> bool {
+    let Ok(set) = LIVE.lock() else {
+        return false;
+    };
+    let live = set.contains(&address);
+    if live {
+        LAST_LIVE.store(address, Ordering::Release);
+    }
+    live
+}
+
+/// The GUID of a model, computed once per library (it hashes the whole XML). Kept off the
+/// heap: the library may be unloaded, and a static is never dropped.
+fn guid_of(m: &'static ModelInfo) -> String {
+    /// The model's address and its GUID (38 ASCII characters).
+    static KNOWN: Mutex<Option<(usize, [u8; 38])>> = Mutex::new(None);
+    let key = m as *const ModelInfo as usize;
+    let mut known = KNOWN.lock().ok();
+    if let Some(Some((k, g))) = known.as_deref() {
+        if *k == key {
+            return String::from_utf8_lossy(g).into_owned();
+        }
+    }
+    let g = super::model_description::guid(m);
+    if let (Some(slot), Ok(bytes)) = (known.as_deref_mut(), <[u8; 38]>::try_from(g.as_bytes())) {
+        *slot = Some((key, bytes));
+    }
+    g
 }
 
 fn code(s: Status) -> fmi2Status {
@@ -152,7 +187,7 @@ pub unsafe fn fmi2Instantiate<M: SlaveModel>(
         if fmuType != fmi2Type_fmi2CoSimulation {
             return fail("this FMU supports Co-Simulation only (fmuType must be fmi2CoSimulation)");
         }
-        let guid = super::model_description::guid(M::info());
+        let guid = guid_of(M::info());
         let given = if fmuGUID.is_null() {
             String::new()
         } else {
@@ -188,6 +223,9 @@ pub unsafe fn fmi2FreeInstance<M: SlaveModel>(c: fmi2Component) {
             .lock()
             .map(|mut s| {
                 let removed = s.remove(&(c as usize));
+                // Still under the lock: no other call can see the address as live any more.
+                let _ =
+                    LAST_LIVE.compare_exchange(c as usize, 0, Ordering::AcqRel, Ordering::Relaxed);
                 if s.is_empty() {
                     // Free the emptied tree's node: the library may be unloaded next, and a
                     // static is never dropped.

@@ -151,6 +151,23 @@ pub struct Instance<M: SlaveModel> {
     last_successful_time: f64,
     /// Addresses of the FMU states this instance handed out and has not freed.
     pub saved_states: HashSet<usize>,
+    /// Position in `M::info().variables` of each value reference up to the largest
+    /// (`u16::MAX`: none), for a lookup without a search.
+    index: Box<[u16]>,
+}
+
+/// The dense index of [`Instance::index`].
+fn variable_index(variables: &[Variable]) -> Box<[u16]> {
+    let len = variables
+        .iter()
+        .map(|v| v.value_reference as usize + 1)
+        .max()
+        .unwrap_or(0);
+    let mut index = vec![u16::MAX; len];
+    for (i, v) in variables.iter().enumerate() {
+        index[v.value_reference as usize] = u16::try_from(i).unwrap_or(u16::MAX);
+    }
+    index.into_boxed_slice()
 }
 
 fn name(state: MachineState) -> &'static str {
@@ -178,10 +195,12 @@ impl<M: SlaveModel> Instance<M> {
             terminated: false,
             last_successful_time: 0.0,
             saved_states: HashSet::new(),
+            index: variable_index(M::info().variables),
         }
     }
 
     /// Logs an error and returns fmi2Error, leaving the instance as it was.
+    #[cold]
     pub fn error(&self, function: &str, message: &str) -> Status {
         self.logger
             .log(LogCategory::Error, &format!("{function}: {message}"));
@@ -189,10 +208,17 @@ impl<M: SlaveModel> Instance<M> {
     }
 
     /// Checks that `function` may be called now.
+    #[inline]
     pub fn check(&self, function: &str, mask: u32) -> Call {
         if self.state.bit() & mask != 0 {
             return Ok(());
         }
+        Err(self.refuse_in_state(function))
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn refuse_in_state(&self, function: &str) -> Status {
         if self.state == MachineState::Fatal {
             self.logger.log(
                 LogCategory::Error,
@@ -200,29 +226,40 @@ impl<M: SlaveModel> Instance<M> {
                     "{function}: the instance is in state Fatal; only fmi2FreeInstance is allowed"
                 ),
             );
-            return Err(Status::Fatal);
+            return Status::Fatal;
         }
-        Err(self.error(
+        self.error(
             function,
             &format!("not allowed in state {}", name(self.state)),
-        ))
+        )
     }
 
+    #[inline]
     fn variable(&self, function: &str, vr: u32, base: BaseType) -> Call<&'static Variable> {
-        let v = M::info()
-            .variable(vr)
-            .ok_or_else(|| self.error(function, &format!("unknown value reference {vr}")))?;
-        if v.kind.base() != base {
-            return Err(self.error(
+        let found = self
+            .index
+            .get(vr as usize)
+            .and_then(|&i| M::info().variables.get(usize::from(i)));
+        match found {
+            Some(v) if v.kind.base() == base => Ok(v),
+            _ => Err(self.refuse_variable(function, vr, base)),
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn refuse_variable(&self, function: &str, vr: u32, base: BaseType) -> Status {
+        match M::info().variable(vr) {
+            None => self.error(function, &format!("unknown value reference {vr}")),
+            Some(v) => self.error(
                 function,
                 &format!(
                     "value reference {vr} ({}) is a {:?}, not a {base:?}",
                     v.name,
                     v.kind.base()
                 ),
-            ));
+            ),
         }
-        Ok(v)
     }
 
     /// fmi2SetDebugLogging.
@@ -496,16 +533,9 @@ impl<M: SlaveModel> Instance<M> {
         }
         // tc may differ from the internal time by rounding: the step ends at tc + h.
         let h_eff = (tc + h) - t;
-        // A refused step leaves the instance exactly as it was (the host may correct the
-        // inputs and go on): the model is restored from this copy on every error.
-        let before = self.model.clone();
-        let outcome = self.model.do_step(h_eff, &self.logger).and_then(|o| {
-            self.model
-                .check_outputs()
-                .map(|()| o)
-                .map_err(|e| format!("the step is refused: {e}"))
-        });
-        match outcome {
+        // A refused step leaves the model exactly as it was (the host may correct the inputs
+        // and go on): `SlaveModel::do_step` is a transaction.
+        match self.model.do_step(h_eff, &self.logger) {
             Ok(StepOutcome::Completed) => {
                 self.last_successful_time = self.model.time();
                 Status::Ok
@@ -522,10 +552,7 @@ impl<M: SlaveModel> Instance<M> {
                 self.state = MachineState::StepFailed;
                 Status::Discard
             }
-            Err(e) => {
-                self.model = before;
-                self.error(F, &format!("{e}; the instance is unchanged"))
-            }
+            Err(e) => self.error(F, &format!("{e}; the instance is unchanged")),
         }
     }
 

@@ -68,12 +68,15 @@ pub trait SlaveModel: Sized + Clone {
     fn initialize(&mut self, start_time: f64, log: Log) -> Result<(), String>;
     /// Current simulation time [s].
     fn time(&self) -> f64;
-    /// Integrates [time, time + h] with the inputs set since the last step.
+    /// Integrates [time, time + h] with the inputs set since the last step, as a transaction:
+    /// `Ok` leaves every Real output finite ([`SlaveModel::check_outputs`] passes), `Err`
+    /// leaves the model exactly as it was. [`transactional_step`] gives both to any step.
     fn do_step(&mut self, h: f64, log: Log) -> Result<StepOutcome, String>;
     /// Checks that every Real output is finite; the generic layer calls it after every call
-    /// that succeeds on an initialized model (step, initialization, restore, set of inputs)
-    /// and refuses the call, restoring the instance, when it fails. The default reads each
-    /// Real output with [`SlaveModel::get_real`]; a model may check its cached outputs faster.
+    /// that succeeds on an initialized model (initialization, restore, set of inputs) and
+    /// refuses the call, restoring the instance, when it fails. The default reads each Real
+    /// output with [`SlaveModel::get_real`]; a model may check a bound on its state instead
+    /// when that implies finite outputs.
     fn check_outputs(&self) -> Result<(), String> {
         for v in Self::info().variables {
             let is_real_output = v.causality == variables::Causality::Output
@@ -92,6 +95,21 @@ pub trait SlaveModel: Sized + Clone {
     /// Restores a state written by [`SlaveModel::save`]; rejects corrupt data and anything that
     /// [`SlaveModel::initialize`] would refuse (parameters, magnitudes), with a message.
     fn restore(bytes: &[u8]) -> Result<Self, String>;
+}
+
+/// Runs `step` on a copy of `model` and keeps the copy only when the step succeeds with every
+/// Real output finite: a [`SlaveModel::do_step`] with the transaction it promises, for a
+/// model that has no cheaper way to undo a step.
+pub fn transactional_step<M: SlaveModel>(
+    model: &mut M,
+    step: impl FnOnce(&mut M) -> Result<StepOutcome, String>,
+) -> Result<StepOutcome, String> {
+    let mut next = model.clone();
+    let outcome = step(&mut next)?;
+    next.check_outputs()
+        .map_err(|e| format!("the step is refused: {e}"))?;
+    *model = next;
+    Ok(outcome)
 }
 
 /// `generationTool` for a model's [`variables::ModelInfo`]: the name and version of the crate

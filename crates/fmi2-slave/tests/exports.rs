@@ -79,8 +79,10 @@ impl SlaveModel for Panicky {
         if self.panic_on_step == 1.0 {
             panic!("deliberate test panic at t = {}", self.t);
         }
-        self.t += h;
-        Ok(StepOutcome::Completed)
+        fmi2_slave::transactional_step(self, |m| {
+            m.t += h;
+            Ok(StepOutcome::Completed)
+        })
     }
     fn save(&self) -> Vec<u8> {
         [self.panic_on_step, self.t]

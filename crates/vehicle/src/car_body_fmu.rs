@@ -340,15 +340,13 @@ impl SlaveModel for CarBodyFmu {
     }
 
     fn do_step(&mut self, h: f64, _log: Log) -> Result<StepOutcome, String> {
-        let jets = self.settings.jets();
-        let body = self
-            .body
-            .as_mut()
-            .ok_or("the simulation is not initialized")?;
-        // `step` changes nothing when it fails.
-        body.step(h, &jets)?;
-        self.settings.derivatives = [[0.0; 3]; 8];
-        Ok(StepOutcome::Completed)
+        fmi2_slave::transactional_step(self, |m| {
+            let jets = m.settings.jets();
+            let body = m.body.as_mut().ok_or("the simulation is not initialized")?;
+            body.step(h, &jets)?;
+            m.settings.derivatives = [[0.0; 3]; 8];
+            Ok(StepOutcome::Completed)
+        })
     }
 
     fn check_outputs(&self) -> Result<(), String> {

@@ -267,12 +267,14 @@ impl SlaveModel for TrackFmu {
     }
 
     fn do_step(&mut self, h: f64, _log: Log) -> Result<StepOutcome, String> {
-        let (_, t) = self
-            .running
-            .as_mut()
-            .ok_or("the simulation is not initialized")?;
-        *t += h;
-        Ok(StepOutcome::Completed)
+        fmi2_slave::transactional_step(self, |m| {
+            let (_, t) = m
+                .running
+                .as_mut()
+                .ok_or("the simulation is not initialized")?;
+            *t += h;
+            Ok(StepOutcome::Completed)
+        })
     }
 
     fn check_outputs(&self) -> Result<(), String> {

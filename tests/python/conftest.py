@@ -1,7 +1,8 @@
 """Fixtures of the fmpy test suite of the FrictionWedge FMU.
 
-The FMU is located relative to this file (``<repo>/target/fmu/FrictionWedge.fmu``);
-build it first with ``scripts/build-fmu --skip-windows``.
+The FMU is ``<repo>/target/fmu/FrictionWedge.fmu`` (``fmudriver.fmu_path``, the shared driver
+in scripts/fmudriver.py); build it first with ``scripts/build-fmu --skip-windows``. Importing
+fwtools puts scripts/ on sys.path, so the test modules can import the scripts' modules.
 """
 
 from __future__ import annotations
@@ -13,12 +14,13 @@ import threading
 from pathlib import Path
 
 import pytest
-from fmpy import extract, read_model_description
 
-from fwtools import Slave
+from fwtools import Slave  # first: puts scripts/ on sys.path
 
-REPO_ROOT = Path(__file__).resolve().parents[2]
-FMU_PATH = REPO_ROOT / "target" / "fmu" / "FrictionWedge.fmu"
+import fmudriver
+
+REPO_ROOT = fmudriver.ROOT
+FMU_PATH = fmudriver.fmu_path("FrictionWedge")
 
 #: A call into the FMU that never returns cannot be interrupted from Python: after this many
 #: seconds in one test a watchdog prints the test id and every thread's traceback to the real
@@ -61,16 +63,19 @@ def fmu_path() -> Path:
 
 
 @pytest.fixture(scope="session")
-def model_description(fmu_path):
-    return read_model_description(str(fmu_path))
+def extracted_fmu(fmu_path, tmp_path_factory) -> fmudriver.ExtractedFMU:
+    """The FMU extracted once per session (every instance loads its binary from here)."""
+    return fmudriver.extract(fmu_path, tmp_path_factory.mktemp("FrictionWedge"))
 
 
 @pytest.fixture(scope="session")
-def unzipdir(fmu_path, tmp_path_factory) -> Path:
-    """The FMU extracted once per session (every instance loads its binary from here)."""
-    d = tmp_path_factory.mktemp("FrictionWedge")
-    extract(str(fmu_path), str(d))
-    return d
+def model_description(extracted_fmu):
+    return extracted_fmu.md
+
+
+@pytest.fixture(scope="session")
+def unzipdir(extracted_fmu) -> Path:
+    return Path(extracted_fmu.unzipdir)
 
 
 @pytest.fixture

@@ -1,5 +1,6 @@
-"""Helpers to drive the FrictionWedge FMU through fmpy's low-level ``FMU2Slave``, plus
-independent reference formulas (Table 1 of Lyu et al. 2021, rigid-body mechanics).
+"""The FrictionWedge instance of the test suite (``Slave``: scripts/fmudriver.py, the shared
+driver of the FMUs, plus the ``logEvents`` parser), plus independent reference formulas
+(Table 1 of Lyu et al. 2021, rigid-body mechanics).
 
 Also a tiny command-line program for the cross-process FMU-state test:
 ``python fwtools.py continue UNZIPDIR BLOB T_HEX H N OUT``.
@@ -10,19 +11,14 @@ from __future__ import annotations
 import math
 import re
 import sys
-from ctypes import byref
 from pathlib import Path
 
 import numpy as np
-from fmpy import calloc, free, read_model_description
-from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import (
-    FMU2Slave,
-    fmi2CallbackAllocateMemoryTYPE,
-    fmi2CallbackFreeMemoryTYPE,
-    fmi2CallbackFunctions,
-    fmi2CallbackLoggerTYPE,
-)
+
+# The shared FMU driver lives in scripts/ (also when this file runs as a program).
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "scripts"))
+import fmudriver  # noqa: E402
+from fmudriver import FMICallException  # noqa: E402
 
 __all__ = ["FMICallException", "Slave", "Reference", "SlidingLaw", "Slide", "PiecewiseExact",
            "first_root", "trace_hex", "DEFAULTS", "PAPER_COEFFICIENTS", "REAL_PARAMETERS",
@@ -402,150 +398,16 @@ class PiecewiseExact:
         return total / (tb - ta), stuck
 
 
-def _dispatch(_env, instance, status, category, message):
-    """The one Python logger of all instances: routes by instance name (see Slave)."""
-    sink = _ROUTES.get((instance or b"").decode())
-    if sink is not None:
-        sink.append((status, (category or b"").decode(), (message or b"").decode()))
-
-
-_ROUTES: dict[str, list] = {}
-_LOGGER = fmi2CallbackLoggerTYPE(_dispatch)
-_KEEP_ALIVE: list = []
-
-
-def _callbacks():
-    """Fresh callback functions with fmpy's native logger proxy (it formats the FMU's
-    printf-style messages). The proxy keeps ONE process-wide Python target, the last one
-    registered, so every instance gets the same dispatcher and is told apart by its
-    instance name; registering again restores the target after e.g. simulate_fmu(logger=)."""
-    from fmpy.logging import addLoggerProxy
-
-    cb = fmi2CallbackFunctions()
-    cb.logger = _LOGGER
-    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-    addLoggerProxy(byref(cb))
-    _KEEP_ALIVE.append(cb)
-    return cb
-
-
 _EVENT = re.compile(r"t = (\S+) s: (slide up|slide down|stick) -> (slide up|slide down|stick) "
                     r"\((\w+)\) at bolster_displacement = (\S+) m")
 
 
-class Slave:
-    """One FMU instance with name-based access, a message-capturing logger and a clock.
+class Slave(fmudriver.Slave):
+    """One FrictionWedge instance (:class:`fmudriver.Slave`: name-based access, a
+    message-capturing logger, a clock) that also parses the ``logEvents`` messages."""
 
-    ``messages`` collects ``(status, category, text)`` of every log call of the FMU for this
-    instance (the instance name is made unique to route them).
-    """
-
-    _count = 0
-
-    def __init__(self, unzipdir, model_description=None, name="fw", logging_on=False,
-                 guid=None):
-        unzipdir = str(unzipdir)
-        self.md = model_description or read_model_description(unzipdir)
-        self.vars = {v.name: v for v in self.md.modelVariables}
-        self.messages: list[tuple[int, str, str]] = []
-        Slave._count += 1
-        self.name = f"{name}#{Slave._count}"
-        _ROUTES[self.name] = self.messages
-        cb = _callbacks()
-        self._callbacks = cb
-        self.fmu = FMU2Slave(
-            guid=guid or self.md.guid,
-            unzipDirectory=unzipdir,
-            modelIdentifier=self.md.coSimulation.modelIdentifier,
-            instanceName=self.name,
-        )
-        self._freed = False
-        try:
-            self.fmu.instantiate(callbacks=cb, loggingOn=logging_on)
-        except Exception:
-            self._freed = True
-            self.fmu.freeLibrary()
-            raise
-        self.t = 0.0
-
-    # -- variables ---------------------------------------------------------------------
-    def vr(self, name: str) -> int:
-        return self.vars[name].valueReference
-
-    def set(self, **values):
-        """Sets variables by name (type from the model description)."""
-        for name, value in values.items():
-            v = self.vars[name]
-            if v.type == "Real":
-                self.fmu.setReal([v.valueReference], [float(value)])
-            elif v.type == "Integer":
-                self.fmu.setInteger([v.valueReference], [int(value)])
-            elif v.type == "Boolean":
-                self.fmu.setBoolean([v.valueReference], [bool(value)])
-            else:  # pragma: no cover - the FMU has no strings
-                raise TypeError(v.type)
-
-    def get(self, name: str):
-        return self.sample([name])[name]
-
-    def sample(self, names) -> dict:
-        """Values of ``names``, one fmi2Get call per type."""
-        out = {}
-        by_type = {"Real": [], "Integer": [], "Boolean": []}
-        for n in names:
-            by_type[self.vars[n].type].append(n)
-        getters = {"Real": self.fmu.getReal, "Integer": self.fmu.getInteger,
-                   "Boolean": self.fmu.getBoolean}
-        for ty, ns in by_type.items():
-            if ns:
-                vals = getters[ty]([self.vars[n].valueReference for n in ns])
-                for n, x in zip(ns, vals):
-                    out[n] = bool(x) if ty == "Boolean" else x
-        return out
-
-    # -- life cycle --------------------------------------------------------------------
-    def init(self, start_time=0.0, stop_time=None, **parameters) -> "Slave":
-        """setupExperiment, enter initialization, set ``parameters``, exit initialization."""
-        self.fmu.setupExperiment(startTime=start_time, stopTime=stop_time)
-        self.fmu.enterInitializationMode()
-        self.set(**parameters)
-        self.fmu.exitInitializationMode()
-        self.t = start_time
-        return self
-
-    def step(self, h: float):
-        """One doStep of size ``h`` from the current communication point."""
-        self.fmu.doStep(self.t, h)
-        self.t = self.t + h
-
-    def run(self, t_end: float, h: float, record=(), every: int = 1, before_step=None):
-        """Fixed steps of ``h`` up to ``t_end`` at communication points t0 + k h (no drift).
-
-        ``before_step(slave, t)`` is called before each step (to set inputs). Returns a
-        dict of numpy arrays: ``time`` and every name in ``record``, sampled at the start
-        and after every ``every``-th step.
-        """
-        t0 = self.t
-        n = int(round((t_end - t0) / h))
-        rows = [self.sample(record)]
-        times = [t0]
-        for k in range(n):
-            tc = t0 + k * h
-            if before_step is not None:
-                before_step(self, tc)
-            self.fmu.doStep(tc, h)
-            self.t = t0 + (k + 1) * h
-            if (k + 1) % every == 0:
-                rows.append(self.sample(record))
-                times.append(self.t)
-        out = {"time": np.array(times)}
-        for name in record:
-            out[name] = np.array([r[name] for r in rows])
-        return out
-
-    def errors(self):
-        return [m for s, c, m in self.messages if s == 3]
+    def __init__(self, unzipdir, model_description=None, name="fw", **kwargs):
+        super().__init__(unzipdir, model_description, name=name, **kwargs)
 
     def events(self):
         """The ``logEvents`` messages (``describe`` in src/fmu.rs: "t = <15 decimals> s:
@@ -559,19 +421,6 @@ class Slave:
                 t, a, b, kind, y = m.groups()
                 out.append((float(t), a, b, kind, float(y)))
         return out
-
-    def warnings(self):
-        return [m for s, c, m in self.messages if s == 1]
-
-    def close(self):
-        if self._freed:
-            return
-        self._freed = True
-        try:
-            self.fmu.terminate()
-        except Exception:
-            pass
-        self.fmu.freeInstance()
 
 
 TRACE = ["bolster_displacement", "bolster_velocity", "friction_energy", "force_on_side_frame"]

@@ -9,7 +9,7 @@ import pytest
 from fmpy import simulate_fmu
 from fmpy.fmi2 import fmi2DoStepStatus, fmi2LastSuccessfulTime, fmi2Terminated
 
-import fwtools
+import fmudriver
 from fwtools import REAL_PARAMETERS, FMICallException, Slave, trace_hex
 
 H = 1e-3
@@ -209,7 +209,7 @@ def test_instantiate_with_a_wrong_guid_fails(unzipdir, model_description):
     with pytest.raises(Exception, match="instantiate"):
         Slave(unzipdir, model_description, name="wrongguid",
               guid="{00000000-0000-0000-0000-000000000000}")
-    messages = [m for k, v in fwtools._ROUTES.items() if k.startswith("wrongguid#")
+    messages = [m for k, v in fmudriver.ROUTES.items() if k.startswith("wrongguid#")
                 for _, _, m in v]
     assert any("GUID" in m for m in messages), messages
 

@@ -13,8 +13,7 @@ from ctypes import byref
 
 import numpy as np
 import pytest
-from fmpy.fmi2 import FMU2Slave
-
+import fmudriver
 from fwtools import FMICallException, Slave
 
 ERROR = 3
@@ -223,8 +222,7 @@ def test_state_with_a_forged_displacement_is_refused(new_slave):
 # -- 5. callbacks and logging -------------------------------------------------------------------
 
 def raw_instantiate(unzipdir, md, fmu_type=1, callbacks=None, name=b"raw"):
-    fmu = FMU2Slave(guid=md.guid, unzipDirectory=str(unzipdir),
-                    modelIdentifier=md.coSimulation.modelIdentifier, instanceName="raw")
+    fmu = fmudriver.load(unzipdir, md, "raw")
     try:
         ptr = fmu.fmi2Instantiate(name, fmu_type, md.guid.encode(), b"file:///",
                                   callbacks, 0, 0)
@@ -236,22 +234,20 @@ def raw_instantiate(unzipdir, md, fmu_type=1, callbacks=None, name=b"raw"):
 
 
 def test_instantiate_without_callbacks_or_logger_returns_null(unzipdir, model_description):
-    from fwtools import _callbacks
     assert raw_instantiate(unzipdir, model_description, callbacks=None) is None
-    cb = _callbacks()
+    cb = fmudriver.callbacks()
     cb.logger = type(cb.logger)()     # a NULL logger
     assert raw_instantiate(unzipdir, model_description, callbacks=byref(cb)) is None
-    cb = _callbacks()
+    cb = fmudriver.callbacks()
     assert raw_instantiate(unzipdir, model_description, callbacks=byref(cb)) is not None
 
 
 @pytest.mark.parametrize("fmu_type", [0, 5, -1])
 def test_instantiate_with_an_fmu_type_not_offered_returns_null_and_says_why(
         unzipdir, model_description, fmu_type):
-    from fwtools import _ROUTES, _callbacks
     messages = []
-    _ROUTES["typed"] = messages
-    cb = _callbacks()
+    fmudriver.ROUTES["typed"] = messages
+    cb = fmudriver.callbacks()
     assert raw_instantiate(unzipdir, model_description, fmu_type & 0xFFFFFFFF,
                            byref(cb), name=b"typed") is None
     assert any("Co-Simulation" in m for _, _, m in messages), messages
@@ -301,28 +297,23 @@ def test_refusals_are_unchanged_for_every_refused_setter(new_slave):
 # -- the same promises for the companions (CarBody, TrackIrregularity) --------------------------
 
 @pytest.fixture(scope="module")
-def companion_dirs(tmp_path_factory):
-    from fmpy import extract
-
-    from conftest import REPO_ROOT
+def companion_fmus(tmp_path_factory):
     out = {}
     for ident in ("CarBody", "TrackIrregularity"):
-        path = REPO_ROOT / "target" / "fmu" / f"{ident}.fmu"
+        path = fmudriver.fmu_path(ident)
         if not path.is_file():
             pytest.fail(f"{path} is missing: build it with scripts/build-fmu --skip-windows")
-        d = tmp_path_factory.mktemp(ident)
-        extract(str(path), str(d))
-        out[ident] = d
+        out[ident] = fmudriver.extract(path, tmp_path_factory.mktemp(ident))
     return out
 
 
 @pytest.fixture
-def companion(companion_dirs):
+def companion(companion_fmus):
     """``companion(ident)``: an instantiated companion :class:`Slave`, freed after the test."""
     created = []
 
     def make(ident):
-        s = Slave(companion_dirs[ident], name=ident)
+        s = Slave(companion_fmus[ident].unzipdir, companion_fmus[ident].md, name=ident)
         created.append(s)
         return s
 

@@ -13,67 +13,53 @@ import subprocess
 import zipfile
 
 import pytest
-from fmpy import extract
-from fmpy.fmi2 import FMU2Slave
 
+import fmudriver
 from conftest import REPO_ROOT
 
 H = 1e-3
 TRACE = ("bolster_displacement", "bolster_velocity", "friction_energy")
 
 
-def _slave(unzipdir, md, name):
-    return FMU2Slave(guid=md.guid, unzipDirectory=str(unzipdir),
-                     modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+def _start(unzipdir, md, name):
+    return fmudriver.Slave(unzipdir, md, name=name).init(excitation_frequency=5.0)
 
 
-def _start(fmu, vr):
-    fmu.instantiate(loggingOn=False)
-    fmu.setupExperiment(startTime=0.0)
-    fmu.enterInitializationMode()
-    fmu.setReal([vr["excitation_frequency"]], [5.0])
-    fmu.exitInitializationMode()
-
-
-def _steps(fmu, vr, k0, n):
+def _steps(s, k0, n):
     out = []
     for k in range(k0, k0 + n):
-        fmu.doStep(k * H, H)
-        out.append(tuple(fmu.getReal([vr[x] for x in TRACE]))
-                   + tuple(fmu.getInteger([vr["stick_count"]])))
+        s.fmu.doStep(k * H, H)
+        out.append(tuple(s.fmu.getReal(s.vrs(TRACE)))
+                   + tuple(s.fmu.getInteger([s.vr("stick_count")])))
     return out
 
 
 def test_an_instance_survives_unload_and_reload_of_its_library(fmu_path, model_description,
                                                                tmp_path):
     md = model_description
-    vr = {v.name: v.valueReference for v in md.modelVariables}
     # A private copy: no other handle of this test session keeps the library loaded.
-    unzipdir = extract(str(fmu_path), unzipdir=str(tmp_path / "fmu"))
+    unzipdir = fmudriver.extract(fmu_path, tmp_path / "fmu").unzipdir
 
-    ref_dir = extract(str(fmu_path), unzipdir=str(tmp_path / "ref"))
-    reference = _slave(ref_dir, md, "reference")
-    _start(reference, vr)
-    expected = _steps(reference, vr, 0, 400)
-    reference.terminate()
-    reference.freeInstance()
+    ref_dir = fmudriver.extract(fmu_path, tmp_path / "ref").unzipdir
+    reference = _start(ref_dir, md, "reference")
+    expected = _steps(reference, 0, 400)
+    reference.fmu.terminate()
+    reference.fmu.freeInstance()
 
-    first = _slave(unzipdir, md, "first")
-    _start(first, vr)
-    got = _steps(first, vr, 0, 200)
-    component = first.component
-    first.freeLibrary()  # dlclose: the only handle of this copy
+    first = _start(unzipdir, md, "first")
+    got = _steps(first, 0, 200)
+    component = first.fmu.component
+    first.fmu.freeLibrary()  # dlclose: the only handle of this copy
 
-    second = _slave(unzipdir, md, "second")  # dlopen again
-    _start(second, vr)
-    again = _slave(unzipdir, md, "first_again")  # the first instance, through the new handle
-    again.component = component
-    got += _steps(again, vr, 200, 200)
+    second = _start(unzipdir, md, "second")  # dlopen again
+    # The first instance, through the new handle.
+    again = fmudriver.Slave(unzipdir, md, name="first_again", component=component)
+    got += _steps(again, 200, 200)
     assert got == expected, "the instance created before the reload must go on unchanged"
-    assert _steps(second, vr, 0, 200) == expected[:200]
-    for fmu in (again, second):
-        fmu.terminate()
-        fmu.freeInstance()
+    assert _steps(second, 0, 200) == expected[:200]
+    for s in (again, second):
+        s.fmu.terminate()
+        s.fmu.freeInstance()
 
 
 @pytest.mark.skipif(shutil.which("readelf") is None, reason="readelf (binutils) is missing")

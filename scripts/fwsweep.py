@@ -1,6 +1,7 @@
 """Sweep machinery for the paper reproduction: drives the built FrictionWedge FMU through
-fmpy's FMU2Slave (one instance per case), finds the periodic steady state, classifies the
-stick pattern and runs many cases in parallel with a plain-text progress bar.
+fmpy's FMU2Slave (scripts/fmudriver.py, one instance per case), finds the periodic steady
+state, classifies the stick pattern and runs many cases in parallel with a plain-text
+progress bar.
 
 Only the built FMU (``target/fmu/FrictionWedge.fmu``) is used, never the Rust library.
 
@@ -15,21 +16,19 @@ returned with ``converged = False`` and the measured max |dY_b| of its last two 
 
 from __future__ import annotations
 
-import atexit
 import math
 import multiprocessing as mp
 import os
-import shutil
 import sys
-import tempfile
 import time
-from ctypes import byref
 from pathlib import Path
 
 import numpy as np
 
+import fmudriver
+
 ROOT = Path(__file__).resolve().parents[1]
-FMU_PATH = ROOT / "target" / "fmu" / "FrictionWedge.fmu"
+FMU_PATH = fmudriver.fmu_path("FrictionWedge")
 
 def _parameter_defaults() -> dict:
     """Start values of the Real parameters, read from the committed modelDescription.xml (the
@@ -86,58 +85,15 @@ def nondimensional(params: dict) -> tuple[float, float]:
 # One FMU per process: extracted once, one instance per case
 # --------------------------------------------------------------------------------------
 
-class _Runtime:
-    def __init__(self, fmu_path: Path = FMU_PATH):
-        from fmpy import extract, read_model_description
-        from fmpy.fmi2 import (fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE,
-                               fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
-        from fmpy import calloc, free
-        from fmpy.logging import addLoggerProxy
-
-        if not Path(fmu_path).is_file():
-            raise FileNotFoundError(f"{fmu_path} is missing: run scripts/build-fmu --skip-windows")
-        self.md = read_model_description(str(fmu_path))
-        self.tmp = tempfile.mkdtemp(prefix="fwsweep-")
-        atexit.register(shutil.rmtree, self.tmp, True)
-        self.unzipdir = extract(str(fmu_path), self.tmp)
-        self.vars = {v.name: v for v in self.md.modelVariables}
-        self.messages: list[tuple[int, str]] = []
-
-        def logger(_env, _inst, status, _cat, message):
-            self.messages.append((status, (message or b"").decode(errors="replace")))
-
-        self._types = (fmi2CallbackFunctions, fmi2CallbackAllocateMemoryTYPE,
-                       fmi2CallbackFreeMemoryTYPE, calloc, free, addLoggerProxy)
-        self._logger = fmi2CallbackLoggerTYPE(logger)
-        self._keep_alive = []
-        self.count = 0
-
-    def callbacks(self):
-        """Fresh callback functions for a new instance. fmpy's native logger proxy (it
-        formats the FMU's printf-style messages) has ONE process-wide Python target, the
-        last one registered: registering per instance makes sure this module's logger gets
-        the messages even if other code (e.g. the test suite's helpers) registered its
-        own in between."""
-        cbf, alloc_t, free_t, calloc, free, add_proxy = self._types
-        cb = cbf()
-        cb.logger = self._logger
-        cb.allocateMemory = alloc_t(calloc)
-        cb.freeMemory = free_t(free)
-        add_proxy(byref(cb))
-        self._keep_alive.append(cb)
-        return cb
-
-    def vrs(self, names):
-        return [self.vars[n].valueReference for n in names]
+_RT: fmudriver.ExtractedFMU | None = None
 
 
-_RT: _Runtime | None = None
-
-
-def runtime() -> _Runtime:
+def runtime() -> fmudriver.ExtractedFMU:
+    """The FMU of this process, extracted on first use (to a temporary directory removed at
+    exit): call it before forking workers so that they share it."""
     global _RT
     if _RT is None:
-        _RT = _Runtime()
+        _RT = fmudriver.extract(FMU_PATH, prefix="fwsweep-")
     return _RT
 
 
@@ -145,78 +101,26 @@ class FMUError(RuntimeError):
     pass
 
 
-class Instance:
-    """An initialized FMU2Slave with the case's parameters (context manager)."""
+class Instance(fmudriver.Slave):
+    """An initialized instance with the case's parameters (context manager); an
+    initialization the FMU refuses raises FMUError with the FMU's error messages."""
 
     def __init__(self, params: dict | None = None, start_time: float = 0.0):
-        from fmpy.fmi2 import FMU2Slave
-
         rt = runtime()
-        self.rt = rt
-        rt.count += 1
-        rt.messages.clear()
-        self.fmu = FMU2Slave(guid=rt.md.guid, unzipDirectory=rt.unzipdir,
-                             modelIdentifier=rt.md.coSimulation.modelIdentifier,
-                             instanceName=f"sweep{os.getpid()}_{rt.count}")
-        self.fmu.instantiate(callbacks=rt.callbacks())
-        self.t = start_time
+        super().__init__(rt.unzipdir, rt.md, name=f"sweep{os.getpid()}")
         try:
-            self.fmu.setupExperiment(startTime=start_time)
-            self.fmu.enterInitializationMode()
-            for name, value in (params or {}).items():
-                v = rt.vars[name]
-                if v.type == "Real":
-                    self.fmu.setReal([v.valueReference], [float(value)])
-                else:
-                    self.fmu.setInteger([v.valueReference], [int(value)])
-            self.fmu.exitInitializationMode()
+            self.init(start_time=start_time, **(params or {}))
         except Exception as exc:
-            msg = "; ".join(m for s, m in rt.messages if s >= 3) or str(exc)
+            msg = "; ".join(m for s, _, m in self.messages if s >= 3) or str(exc)
             self.close()
             raise FMUError(msg) from None
-        self._real = [n for n in SERIES_VARS if rt.vars[n].type == "Real"]
-        self._int = [n for n in SERIES_VARS if rt.vars[n].type == "Integer"]
-        self._bool = [n for n in SERIES_VARS if rt.vars[n].type == "Boolean"]
 
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
-    def close(self):
-        if self.fmu is not None:
-            try:
-                self.fmu.terminate()
-            except Exception:
-                pass
-            self.fmu.freeInstance()
-            self.fmu = None
-
-    def get(self, names):
-        rt = self.rt
-        out = {}
-        for n in names:
-            v = rt.vars[n]
-            if v.type == "Real":
-                out[n] = self.fmu.getReal([v.valueReference])[0]
-            elif v.type == "Integer":
-                out[n] = self.fmu.getInteger([v.valueReference])[0]
-            else:
-                out[n] = bool(self.fmu.getBoolean([v.valueReference])[0])
-        return out
-
-    def step(self, h: float, t_next: float | None = None):
-        self.fmu.doStep(self.t, h)
-        self.t = self.t + h if t_next is None else t_next
-
-    def sample(self, t_end: float, n: int, names=SERIES_VARS) -> dict:
+    def record(self, t_end: float, n: int, names=SERIES_VARS) -> dict:
         """n equal steps from the current time to t_end; returns the samples after each
         step (not the starting point) plus ``time``."""
-        rt = self.rt
-        real, ints, bools = ([x for x in names if rt.vars[x].type == ty]
-                             for ty in ("Real", "Integer", "Boolean"))
-        vr_r, vr_i, vr_b = rt.vrs(real), rt.vrs(ints), rt.vrs(bools)
+        groups = self.by_type(names)
+        real, ints, bools = (groups[ty] for ty in ("Real", "Integer", "Boolean"))
+        vr_r, vr_i, vr_b = self.vrs(real), self.vrs(ints), self.vrs(bools)
         t0 = self.t
         h = (t_end - t0) / n
         R = np.empty((n, len(real)))
@@ -244,10 +148,6 @@ class Instance:
         return out
 
 
-def warnings_seen() -> list[str]:
-    return [m for s, m in runtime().messages if s == 1]
-
-
 # --------------------------------------------------------------------------------------
 # Cases
 # --------------------------------------------------------------------------------------
@@ -255,16 +155,16 @@ def warnings_seen() -> list[str]:
 def calculated(params: dict | None = None) -> dict:
     """The FMU's calculated parameters (coefficients, harmonic balance) for a case."""
     with Instance(params) as inst:
-        return inst.get(CALCULATED_VARS)
+        return inst.sample(CALCULATED_VARS)
 
 
 def simulate(params: dict | None = None, t_end: float = 2.0, dt: float = 1e-4,
              names=SERIES_VARS) -> dict:
     """Time series from rest (t = 0 included, outputs at the initial state)."""
     with Instance(params) as inst:
-        first = inst.get(names)
-        out = inst.sample(t_end, int(round(t_end / dt)), names)
-        n_warn = len(warnings_seen())
+        first = inst.sample(names)
+        out = inst.record(t_end, int(round(t_end / dt)), names)
+        n_warn = len(inst.warnings())
     res = {"time": np.concatenate([[0.0], out["time"]])}
     for x in names:
         res[x] = np.concatenate([[first[x]], out[x]])
@@ -327,32 +227,32 @@ def steady_state(params: dict | None = None, samples: int = 1000, max_periods: i
         return res
     bnames = ["bolster_displacement", "bolster_velocity", "sliding_direction"]
     with inst:
-        res.update(inst.get(CALCULATED_VARS))
+        res.update(inst.sample(CALCULATED_VARS))
         k = 0
-        prev = inst.get(bnames)
+        prev = inst.sample(bnames)
         converged = False
         max_dy = math.inf
         last = None
         while k < max_periods:
             inst.step(T, (k + 1) * T)
             k += 1
-            cur = inst.get(bnames)
+            cur = inst.sample(bnames)
             same = (abs(cur["bolster_displacement"] - prev["bolster_displacement"]) < 0.1 * tol
                     and abs(cur["bolster_velocity"] - prev["bolster_velocity"]) < 1e-7
                     and cur["sliding_direction"] == prev["sliding_direction"])
             prev = cur
             if same or k >= max_periods - 2:
-                a = inst.sample((k + 1) * T, samples)
-                b = inst.sample((k + 2) * T, samples)
+                a = inst.record((k + 1) * T, samples)
+                b = inst.record((k + 2) * T, samples)
                 k += 2
                 max_dy = float(np.max(np.abs(b["bolster_displacement"] - a["bolster_displacement"])))
                 last = b
                 if max_dy < tol:
                     converged = True
                     break
-                prev = inst.get(bnames)
-        n_warn = len(warnings_seen())
-        isolation_fmu = inst.get(["isolation_rate", "isolation_rate_with_offset"])
+                prev = inst.sample(bnames)
+        n_warn = len(inst.warnings())
+        isolation_fmu = inst.sample(["isolation_rate", "isolation_rate_with_offset"])
     per = {x: last[x] for x in SERIES_VARS}
     per["time"] = last["time"] - (k - 1) * T  # from the start of the period
     y = per["bolster_displacement"]

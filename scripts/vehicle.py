@@ -1,6 +1,6 @@
 """Vehicle-level co-simulation of a loaded freight wagon: one CarBody FMU, four FrictionWedge
 FMUs (two bogies x two side frames) and one TrackIrregularity FMU, coupled by a master of
-ours on fmpy's FMU2Slave, or packed as an SSP for fmpy.ssp.
+ours on fmpy's FMU2Slave (scripts/fmudriver.py), or packed as an SSP for fmpy.ssp.
 
 Wiring (all + up, SI; see docs/vehicle.md):
   track  -> fw[k]: side_frame_displacement / _velocity / _acceleration (+ exact derivatives of
@@ -22,20 +22,18 @@ Masters (all fixed step h):
 
 from __future__ import annotations
 
-import atexit
 import math
 import os
-import shutil
 import time as wallclock
 from dataclasses import dataclass, field
 
 import numpy as np
-from fmpy import extract, read_model_description
-from fmpy.fmi1 import FMICallException
-from fmpy.fmi2 import FMU2Slave
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-FMU_DIR = os.path.join(ROOT, "target", "fmu")
+import fmudriver
+from fmudriver import FMICallException
+
+ROOT = str(fmudriver.ROOT)
+FMU_DIR = str(fmudriver.FMU_DIR)
 SIDES = ("front_left", "front_right", "rear_left", "rear_right")
 SHORT = ("FL", "FR", "RL", "RR")
 MASTERS = ("jacobi", "jacobi-ext", "gauss-seidel", "iterative")
@@ -110,45 +108,16 @@ def total_weight(car: dict = CAR_BODY, susp: dict = SUSPENSION) -> float:
 
 # -- FMU plumbing -------------------------------------------------------------------------------
 
-class Unit:
-    """One FMU2Slave instance with name -> value-reference lookups."""
-
-    def __init__(self, fmu_path: str, unzipdir: str, name: str):
-        md = read_model_description(fmu_path)
-        self.vr = {v.name: v.valueReference for v in md.modelVariables}
-        self.types = {v.name: v.type for v in md.modelVariables}
-        self.fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir,
-                             modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
-        self.fmu.instantiate()
-
-    def refs(self, names):
-        return [self.vr[n] for n in names]
-
-    def set_parameters(self, values: dict):
-        for n, v in values.items():
-            if self.types[n] == "Integer":
-                self.fmu.setInteger([self.vr[n]], [int(v)])
-            else:
-                self.fmu.setReal([self.vr[n]], [float(v)])
-
-    def initialize(self, values: dict, start: float = 0.0):
-        self.fmu.setupExperiment(startTime=start)
-        self.fmu.enterInitializationMode()
-        self.set_parameters(values)
-        self.fmu.exitInitializationMode()
+def extracted(fmu_dir: str = FMU_DIR) -> dict:
+    """Extracts the three FMUs once; returns {id: fmudriver.ExtractedFMU}."""
+    return {ident: fmudriver.extract(os.path.join(fmu_dir, ident + ".fmu"))
+            for ident in ("FrictionWedge", "CarBody", "TrackIrregularity")}
 
 
-def extracted(fmu_dir: str = FMU_DIR):
-    """Extracts the three FMUs once; returns {id: (fmu_path, unzipdir)}."""
-    out = {}
-    for ident in ("FrictionWedge", "CarBody", "TrackIrregularity"):
-        path = os.path.join(fmu_dir, ident + ".fmu")
-        if not os.path.exists(path):
-            raise FileNotFoundError(f"{path} is missing: run scripts/build-fmu")
-        unzipdir = extract(path)
-        atexit.register(shutil.rmtree, unzipdir, ignore_errors=True)
-        out[ident] = (path, unzipdir)
-    return out
+def unit(fmus: dict, ident: str, name: str) -> fmudriver.Slave:
+    """A new instance of FMU ``ident`` of ``fmus`` (see extracted); its log messages are
+    printed as fmpy's default logger prints them."""
+    return fmus[ident].instantiate(name, log="print")
 
 
 def hermite(y0, d0, y1, d1, h):
@@ -195,38 +164,36 @@ class Wagon:
         self.car, self.track_params = dict(car), dict(track)
         self.susp = loaded_suspension(self.car, susp)
         self.susp["contact_loss_action"] = contact_loss_action
-        fw_path, fw_dir = self.fmus["FrictionWedge"]
-        self.fw = [Unit(fw_path, fw_dir, "fw" + s) for s in SHORT]
-        self.cb = Unit(*self.fmus["CarBody"], "cb")
-        self.tr = Unit(*self.fmus["TrackIrregularity"], "track")
+        self.fw = [unit(self.fmus, "FrictionWedge", "fw" + s) for s in SHORT]
+        self.cb = unit(self.fmus, "CarBody", "cb")
+        self.tr = unit(self.fmus, "TrackIrregularity", "track")
         for u in self.fw:
-            u.initialize(self.susp)
-        self.cb.initialize(self.car)
-        self.tr.initialize(self.track_params)
+            u.init(**self.susp)
+        self.cb.init(**self.car)
+        self.tr.init(**self.track_params)
         self._prepare_refs()
 
     def _prepare_refs(self):
         tr = self.tr
-        self.tr_values = [tr.refs([f"{s}_side_frame_{q}" for q in
-                                   ("displacement", "velocity", "acceleration")]) for s in SIDES]
+        self.tr_values = [tr.vrs([f"{s}_side_frame_{q}" for q in
+                                  ("displacement", "velocity", "acceleration")]) for s in SIDES]
         fw = self.fw[0]
-        self.fw_in = fw.refs(["side_frame_displacement", "side_frame_velocity",
-                              "side_frame_acceleration", "bolster_external_force"])
-        self.fw_abs = fw.refs(["bolster_absolute_displacement", "bolster_absolute_velocity",
-                               "bolster_absolute_acceleration"])
-        self.fw_rec = fw.refs(RECORD_FW)
-        self.fw_rec_int = fw.refs(RECORD_FW_INT)
-        self.cb_in = [self.cb.refs([f"{s}_bolster_displacement", f"{s}_bolster_velocity"])
+        self.fw_in = fw.vrs(["side_frame_displacement", "side_frame_velocity",
+                             "side_frame_acceleration", "bolster_external_force"])
+        self.fw_abs = fw.vrs(["bolster_absolute_displacement", "bolster_absolute_velocity",
+                              "bolster_absolute_acceleration"])
+        self.fw_rec = fw.vrs(RECORD_FW)
+        self.fw_rec_int = fw.vrs(RECORD_FW_INT)
+        self.cb_in = [self.cb.vrs([f"{s}_bolster_displacement", f"{s}_bolster_velocity"])
                       for s in SIDES]
-        self.cb_force = self.cb.refs(["front_bolster_force_per_side",
-                                      "rear_bolster_force_per_side"])
-        self.cb_body = self.cb.refs(["bounce_velocity", "pitch_velocity"])
-        self.cb_rec = self.cb.refs(RECORD_CB)
+        self.cb_force = self.cb.vrs(["front_bolster_force_per_side",
+                                     "rear_bolster_force_per_side"])
+        self.cb_body = self.cb.vrs(["bounce_velocity", "pitch_velocity"])
+        self.cb_rec = self.cb.vrs(RECORD_CB)
 
     def free(self):
         for u in self.fw + [self.cb, self.tr]:
-            u.fmu.terminate()
-            u.fmu.freeInstance()
+            u.close()
 
     # -- exchange pieces ----------------------------------------------------------------------
 

@@ -21,13 +21,11 @@ def fmus():
 
 
 def unit(fmus, ident, params, name="u"):
-    u = v.Unit(*fmus[ident], name)
-    u.initialize(params)
-    return u
+    return v.unit(fmus, ident, name).init(**params)
 
 
 def getr(u, name):
-    return u.fmu.getReal([u.vr[name]])[0]
+    return u.fmu.getReal([u.vr(name)])[0]
 
 
 # -- car body -------------------------------------------------------------------------------
@@ -72,7 +70,7 @@ def test_car_body_energy_identity_with_polynomial_bolster_motion_and_damping(fmu
         refs, vals, dr, do, dv = [], [], [], [], []
         for k, s in enumerate(v.SIDES):
             y, yd, ydd, yddd = motion(k, t)
-            rd, rv = u.vr[f"{s}_bolster_displacement"], u.vr[f"{s}_bolster_velocity"]
+            rd, rv = u.vr(f"{s}_bolster_displacement"), u.vr(f"{s}_bolster_velocity")
             refs += [rd, rv]
             vals += [y, yd]
             dr += [rd] * 3 + [rv] * 2
@@ -136,7 +134,7 @@ def test_track_outputs_do_not_depend_on_how_or_when_they_are_read(fmus):
     names = [f"{s}_side_frame_{q}" for s in v.SIDES for q in ("displacement", "velocity",
                                                               "acceleration")]
     a, b = unit(fmus, "TrackIrregularity", p, "a"), unit(fmus, "TrackIrregularity", p, "b")
-    refs = a.refs(names)
+    refs = a.vrs(names)
     rng = random.Random(3)
     early = None
     for i in range(40):
@@ -166,7 +164,7 @@ def test_track_sample_statistics_delay_and_derivatives(fmus):
     u = unit(fmus, "TrackIrregularity", p)
     names = [f"{s}_side_frame_{q}" for s in v.SIDES for q in ("displacement", "velocity",
                                                               "acceleration")]
-    refs = u.refs(names)
+    refs = u.vrs(names)
     h, n = 2e-3, 36_000
     rows = []
     for i in range(n):
@@ -359,16 +357,16 @@ def test_ssp_package_runs_in_fmpy_within_a_quarter_of_the_motion_of_the_iterativ
     ("TrackIrregularity", "half_wheelbase", 3.0)])
 def test_companion_bad_parameters_are_refused_and_named(fmus, ident, name, value):
     from fmpy.fmi1 import FMICallException
-    u = v.Unit(*fmus[ident], "bad")
+    u = v.unit(fmus, ident, "bad")
     u.fmu.setupExperiment(startTime=0.0)
     u.fmu.enterInitializationMode()
-    u.set_parameters({name: value})
+    u.set(**{name: value})
     with pytest.raises(FMICallException) as e:
         u.fmu.exitInitializationMode()
     assert e.value.status == 3
-    u.set_parameters({name: {"car_body_mass": 1e5, "center_plate_stiffness": 1e8,
-                             "center_plate_damping": 0.0, "track_class": 4,
-                             "shortest_wavelength": 1.0, "half_wheelbase": 0.9}[name]})
+    u.set(**{name: {"car_body_mass": 1e5, "center_plate_stiffness": 1e8,
+                    "center_plate_damping": 0.0, "track_class": 4,
+                    "shortest_wavelength": 1.0, "half_wheelbase": 0.9}[name]})
     u.fmu.exitInitializationMode()  # corrected, the same instance goes on
     u.fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-3)
 
@@ -376,7 +374,7 @@ def test_companion_bad_parameters_are_refused_and_named(fmus, ident, name, value
 def test_companion_non_finite_input_and_bad_derivative_order_are_refused(fmus):
     from fmpy.fmi1 import FMICallException
     u = unit(fmus, "CarBody", v.CAR_BODY)
-    r = u.vr["front_left_bolster_displacement"]
+    r = u.vr("front_left_bolster_displacement")
     with pytest.raises(FMICallException):
         u.fmu.setReal([r], [float("nan")])
     with pytest.raises(FMICallException):
@@ -384,14 +382,14 @@ def test_companion_non_finite_input_and_bad_derivative_order_are_refused(fmus):
     assert getr(u, "front_left_bolster_displacement") == 0.0
     t = unit(fmus, "TrackIrregularity", v.TRACK, "t")
     with pytest.raises(FMICallException):
-        t.fmu.getRealOutputDerivatives([t.vr["front_left_side_frame_acceleration"]], [4])
+        t.fmu.getRealOutputDerivatives([t.vr("front_left_side_frame_acceleration")], [4])
     u.fmu.doStep(currentCommunicationPoint=0.0, communicationStepSize=1e-3)
 
 
 def test_companion_state_serializes_and_restores_in_another_instance(fmus):
     p = dict(v.CAR_BODY, initial_bounce_displacement=0.003, center_plate_damping=1e5)
     a = unit(fmus, "CarBody", p, "a")
-    r = a.vr["front_left_bolster_displacement"]
+    r = a.vr("front_left_bolster_displacement")
     for i in range(50):
         a.fmu.setReal([r], [1e-3 * math.sin(0.3 * i)])
         a.fmu.doStep(currentCommunicationPoint=i * 1e-3, communicationStepSize=1e-3)

@@ -11,28 +11,19 @@ The first must stay within 2x of the second (issue #14); the third shows what a 
 """
 
 import argparse
-import os
-import shutil
 import statistics
-import tempfile
 import time
 
-import fmpy
-from fmpy.fmi2 import FMU2Slave
+import fmudriver
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-FMU = os.path.join(ROOT, "target", "fmu", "CarBody.fmu")
+FMU = str(fmudriver.fmu_path("CarBody"))
 STEPS = 20_000
 
 
-def run(unzipped, md, steps):
-    inputs = [v.valueReference for v in md.modelVariables if v.causality == "input"]
-    s = FMU2Slave(guid=md.guid, unzipDirectory=unzipped,
-                  modelIdentifier=md.coSimulation.modelIdentifier, instanceName="bench")
-    s.instantiate()
-    s.setupExperiment(startTime=0.0)
-    s.enterInitializationMode()
-    s.exitInitializationMode()
+def run(fmu, steps):
+    inputs = [v.valueReference for v in fmu.md.modelVariables if v.causality == "input"]
+    slave = fmu.instantiate("bench", log="print").init()
+    s = slave.fmu
     values = [0.0] * len(inputs)
     t = 0.0
     t0 = time.perf_counter()
@@ -42,19 +33,14 @@ def run(unzipped, md, steps):
         s.doStep(currentCommunicationPoint=t, communicationStepSize=h)
         t = t + h if h != 1e-4 else (k + 1) * 1e-4
     wall = time.perf_counter() - t0
-    s.terminate()
-    s.freeInstance()
+    slave.close()
     return wall / len(steps)
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--fmu", default=FMU, help="the CarBody FMU (default: the built one)")
-    fmu = ap.parse_args().fmu
-    md = fmpy.read_model_description(fmu)
-    tmp = tempfile.mkdtemp()
-    try:
-        unzipped = fmpy.extract(fmu, tmp)
+    with fmudriver.extract(ap.parse_args().fmu) as fmu:
         cases = {
             "fixed host step (1e-4 s at tc = k h)": [1e-4] * STEPS,
             "cache hit (2^-13 s, exact sums)": [2.0 ** -13] * STEPS,
@@ -62,12 +48,10 @@ def main():
         }
         medians = {}
         for name, steps in cases.items():
-            medians[name] = statistics.median(run(unzipped, md, steps) for _ in range(5))
+            medians[name] = statistics.median(run(fmu, steps) for _ in range(5))
             print(f"CarBody {name}: median {medians[name] * 1e6:.2f} us per step")
         fixed, hit = list(medians.values())[:2]
         print(f"fixed host step / cache hit: {fixed / hit:.2f}x")
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
 
 
 if __name__ == "__main__":

@@ -25,8 +25,9 @@ import numpy as np
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-FMU = os.path.join(ROOT, "target", "fmu", "FrictionWedge.fmu")
+import fmudriver
+
+FMU = str(fmudriver.fmu_path("FrictionWedge"))
 STOP, DT = 10.0, 1e-3
 
 

@@ -12,8 +12,10 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+import fmudriver  # noqa: E402
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-FMU = os.path.join(ROOT, "target", "fmu", "FrictionWedge.fmu")
+FMU = str(fmudriver.fmu_path("FrictionWedge"))
 OUTPUTS = [
     "bolster_displacement", "bolster_velocity", "bolster_acceleration",
     "excitation_displacement", "excitation_acceleration",

@@ -1758,7 +1758,7 @@ fn rk4_error(frequency: f64, h: f64) -> f64 {
 
 #[test]
 /// The paper's RK4 (`solver_method = 1`) sets the velocity to 0 at the end of the step in
-/// which it changes sign (docs/model.md §7). Its step is the largest that divides the span
+/// which it changes sign (docs/numerics.md §8). Its step is the largest that divides the span
 /// between two `advance_to` targets into pieces of at most 0.001/ω0 = 1.17e-5 s, so on grids
 /// finer than that its step is the grid step h = 8, 4, 2, 1 µs. Between events it is fourth
 /// order ((ωh)^4 ~ 1e-12, negligible), so the error is made at the events:

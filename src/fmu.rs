@@ -3,7 +3,7 @@
 //! [`SlaveModel`].
 
 use std::borrow::Cow;
-use std::cell::Cell;
+use std::cell::OnceCell;
 
 use serde::{Deserialize, Serialize};
 
@@ -196,7 +196,7 @@ pub struct FrictionWedge {
     inputs_pending: bool,
     /// The outputs now (with the pending inputs applied), computed when first read after a
     /// step or a set of an input: a step costs nothing for outputs nobody reads.
-    outputs: Cell<Option<Outputs>>,
+    outputs: OnceCell<Outputs>,
     /// No input set since the last step, whose inputs were constants: the next step's are
     /// the same constants (`!inputs_pending` and constant simulator inputs, kept at hand).
     steady_inputs: bool,
@@ -358,7 +358,7 @@ impl FrictionWedge {
         if self.sim.is_some() {
             self.inputs_pending = true;
             self.steady_inputs = false;
-            self.outputs.set(None);
+            self.outputs = OnceCell::new();
         }
     }
 
@@ -382,16 +382,22 @@ impl FrictionWedge {
         Some(Cow::Owned(s))
     }
 
-    fn current_outputs(&self) -> Result<Outputs, String> {
+    /// `read` of the outputs now (computed once after each change).
+    fn with_outputs<T>(&self, read: impl FnOnce(&Outputs) -> T) -> Result<T, String> {
         if let Some(o) = self.outputs.get() {
-            return Ok(o);
+            return Ok(read(o));
         }
-        let o = match self.settled() {
-            Some(sim) => sim.outputs(),
-            None => return Ok(self.provisional()?.outputs()),
-        };
-        self.outputs.set(Some(o));
-        Ok(o)
+        match (&self.sim, self.inputs_pending) {
+            // Without pending inputs, straight from the simulator (no `Cow` to move).
+            (Some(sim), false) => Ok(read(self.outputs.get_or_init(|| sim.outputs()))),
+            (Some(_), true) => {
+                let outputs = self.settled().map(|sim| sim.outputs());
+                Ok(read(
+                    self.outputs.get_or_init(|| outputs.unwrap_or_default()),
+                ))
+            }
+            (None, _) => Ok(read(&self.provisional()?.outputs())),
+        }
     }
 
     fn real_output(o: &Outputs, r: u32) -> Option<f64> {
@@ -487,7 +493,7 @@ impl FrictionWedge {
                 self.settings.input_derivatives = [[0.0; 3]; 4];
                 self.update_steady_inputs();
             }
-            self.outputs.set(None);
+            self.outputs = OnceCell::new();
         }
         Some(done)
     }
@@ -504,7 +510,7 @@ impl FrictionWedge {
         let t_end = t0 + h;
         sim.set_inputs(self.settings.trajectory(t0));
         self.inputs_pending = false;
-        self.outputs.set(None);
+        self.outputs = OnceCell::new();
         // Stop at a loss of contact unless one is already going on (and being tolerated).
         let mut opts = *sim.options();
         opts.stop_at_contact_loss = discard || !self.contact_loss_episode;
@@ -561,7 +567,7 @@ impl FrictionWedge {
         self.settings.input_derivatives = [[0.0; 3]; 4];
         // An episode ends when every normal force presses again (without one, the step
         // stopped at any loss of contact).
-        if self.contact_loss_episode && !self.current_outputs()?.contact_lost {
+        if self.contact_loss_episode && !self.with_outputs(|o| o.contact_lost)? {
             self.contact_loss_episode = false;
         }
         self.update_steady_inputs();
@@ -621,7 +627,7 @@ impl SlaveModel for FrictionWedge {
             harmonic_balance: None,
             contact_loss_episode: false,
             inputs_pending: false,
-            outputs: Cell::new(None),
+            outputs: OnceCell::new(),
             steady_inputs: false,
         }
     }
@@ -657,11 +663,9 @@ impl SlaveModel for FrictionWedge {
                     _ => 0.0,
                 }
             }
-            r => {
-                let o = self.current_outputs()?;
-                Self::real_output(&o, r)
-                    .ok_or_else(|| format!("no Real variable with value reference {r}"))?
-            }
+            r => self
+                .with_outputs(|o| Self::real_output(o, r))?
+                .ok_or_else(|| format!("no Real variable with value reference {r}"))?,
         })
     }
 
@@ -672,20 +676,19 @@ impl SlaveModel for FrictionWedge {
             vr::SOLVER_METHOD => s.solver_method,
             vr::STICK_RULE => s.stick_rule,
             vr::CONTACT_LOSS_ACTION => s.contact_loss_action,
-            vr::STICK_COUNT => self.current_outputs()?.stick_count.min(i32::MAX as u64) as i32,
-            vr::SLIDING_DIRECTION => self.current_outputs()?.sliding_direction,
-            vr::COMPLETED_PERIODS => self
-                .current_outputs()?
-                .completed_periods
-                .min(i32::MAX as u64) as i32,
+            vr::STICK_COUNT => self.with_outputs(|o| o.stick_count.min(i32::MAX as u64) as i32)?,
+            vr::SLIDING_DIRECTION => self.with_outputs(|o| o.sliding_direction)?,
+            vr::COMPLETED_PERIODS => {
+                self.with_outputs(|o| o.completed_periods.min(i32::MAX as u64) as i32)?
+            }
             _ => return Err(format!("no Integer variable with value reference {r}")),
         })
     }
 
     fn get_boolean(&self, r: u32) -> Result<bool, String> {
         Ok(match r {
-            vr::STICKING => self.current_outputs()?.sticking,
-            vr::CONTACT_LOST => self.current_outputs()?.contact_lost,
+            vr::STICKING => self.with_outputs(|o| o.sticking)?,
+            vr::CONTACT_LOST => self.with_outputs(|o| o.contact_lost)?,
             _ => return Err(format!("no Boolean variable with value reference {r}")),
         })
     }
@@ -810,7 +813,7 @@ impl SlaveModel for FrictionWedge {
         let mut sim = self.settings.simulator()?;
         sim.start_at(start_time).map_err(|e| e.message)?;
         self.harmonic_balance = harmonic_balance(&sim);
-        self.outputs.set(None);
+        self.outputs = OnceCell::new();
         if sim.outputs().contact_lost {
             log.log(
                 if self.settings.contact_loss_action == 2 {

@@ -233,6 +233,9 @@ impl Grid {
     }
 }
 
+/// Completed periods and the bits of their two integrals, with the isolation rates of eq (22).
+type IsolationMemo = ([u64; 3], (f64, f64));
+
 /// Everything a grid step changes, to undo it.
 #[derive(Clone, Copy)]
 struct GridUndo {
@@ -299,6 +302,11 @@ pub struct Simulator {
     /// The closed-form statistics of the current slide, set with it (`None`: quadrature, or
     /// statistics not tracked).
     slide_stats: Option<SlideStatistics>,
+    /// X_w / Y_b = tan γ · Γ (a parameter's function: computed once).
+    horizontal_ratio: f64,
+    /// The isolation rates of the last completed period count and its integrals (they change
+    /// only at period boundaries).
+    isolation_memo: std::cell::Cell<Option<IsolationMemo>>,
 }
 
 impl Simulator {
@@ -347,6 +355,8 @@ impl Simulator {
             signals_memo: std::cell::Cell::new(None),
             grid: Grid::OFF,
             slide_stats: None,
+            horizontal_ratio: params.side_frame_angle.tan() * params.wedge_displacement_ratio(),
+            isolation_memo: std::cell::Cell::new(None),
         };
         sim.decide_initial_mode();
         Ok(sim)
@@ -1565,13 +1575,14 @@ impl Simulator {
         };
         let gam = p.wedge_displacement_ratio();
         let (iso, iso_offset) = self.isolation_rates();
+        let horizontal = self.horizontal_ratio;
         Outputs {
             time: t,
             bolster_displacement: y,
             bolster_velocity: s.bolster_velocity,
             bolster_acceleration: acc,
             wedge_vertical_displacement: gam * y,
-            wedge_horizontal_displacement: p.side_frame_angle.tan() * gam * y,
+            wedge_horizontal_displacement: horizontal * y,
             forces,
             force_on_side_frame: forces.force_on_side_frame(p, y),
             friction_energy: s.friction_energy,
@@ -1592,6 +1603,23 @@ impl Simulator {
     /// Eq (22) over the completed periods: (about the mean, with the static offset) [dB];
     /// 0 before the first period completes, clamped at -300 dB for a motionless response.
     fn isolation_rates(&self) -> (f64, f64) {
+        let s = &self.state;
+        let key = [
+            s.completed_periods,
+            s.period_integral_displacement.to_bits(),
+            s.period_integral_displacement_squared.to_bits(),
+        ];
+        match self.isolation_memo.get() {
+            Some((k, rates)) if k == key => rates,
+            _ => {
+                let rates = self.isolation_rates_uncached();
+                self.isolation_memo.set(Some((key, rates)));
+                rates
+            }
+        }
+    }
+
+    fn isolation_rates_uncached(&self) -> (f64, f64) {
         let s = &self.state;
         let e = &self.excitation;
         if s.completed_periods == 0 || e.frequency <= 0.0 || e.amplitude <= 0.0 {

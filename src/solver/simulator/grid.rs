@@ -1,0 +1,284 @@
+//! The certified grid path of advance_to: arming, a grid step, its undo.
+
+use super::*;
+
+/// What the grid path does in the current mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) enum GridKind {
+    /// Stuck: only the time moves.
+    Stick,
+    /// Sliding, the direct form advanced by rotation.
+    Direct,
+    /// Sliding, the sinc form (near resonance).
+    General,
+    /// Statistics tracked: the step's integrals too (`Grid::tracked` says stuck or direct).
+    Tracked,
+}
+
+/// The certified fast path of `advance_to`, armed after each slow call when the closed form
+/// is cached and a search has certified local times ahead (a cache derived from the state and
+/// [`Active`], like it: never serialized). One grid step then touches only this and the
+/// state; while armed, `Active::Slide::last` is stale and `s` holds it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct Grid {
+    /// Local times `s ≤ limit` are certified free of events (−∞: disarmed).
+    pub(super) limit: f64,
+    /// The anchor time of the mode.
+    pub(super) anchor: f64,
+    /// Local time of the last grid step (−∞: none since armed).
+    pub(super) s: f64,
+    pub(super) kind: GridKind,
+    pub(super) form: DirectForm,
+    /// The rotation cache's step tolerance for a direct form (-1 otherwise: no rotation).
+    pub(super) tolerance: f64,
+    /// With [`GridKind::Tracked`]: [`GridKind::Stick`] or [`GridKind::Direct`] (a slide then
+    /// has the statistics' closed form).
+    pub(super) tracked: GridKind,
+}
+
+impl Grid {
+    pub(super) const OFF: Grid = Grid {
+        limit: f64::NEG_INFINITY,
+        anchor: 0.0,
+        s: f64::NEG_INFINITY,
+        kind: GridKind::Stick,
+        form: DirectForm::ZERO,
+        tolerance: -1.0,
+        tracked: GridKind::Stick,
+    };
+
+    /// Disarms (the rest is not read until armed again).
+    pub(super) fn off(&mut self) {
+        self.limit = f64::NEG_INFINITY;
+        self.s = f64::NEG_INFINITY;
+    }
+}
+
+/// Everything a grid step changes, to undo it.
+#[derive(Clone, Copy)]
+pub(super) struct GridUndo {
+    /// The grid's last step and rotation tolerance (the rest stays).
+    pub(super) grid: (f64, f64),
+    pub(super) trig: TrigCache,
+    pub(super) time: f64,
+    pub(super) displacement: f64,
+    pub(super) velocity: f64,
+    pub(super) fresh_start: bool,
+    pub(super) statistics: [f64; 3],
+}
+
+impl GridUndo {
+    pub(super) fn of(sim: &Simulator) -> Self {
+        let s = &sim.state;
+        Self {
+            grid: (sim.grid.s, sim.grid.tolerance),
+            trig: s.trig,
+            time: s.time,
+            displacement: s.bolster_displacement,
+            velocity: s.bolster_velocity,
+            fresh_start: s.fresh_start,
+            statistics: [
+                s.friction_energy,
+                s.integral_displacement,
+                s.integral_displacement_squared,
+            ],
+        }
+    }
+
+    pub(super) fn apply(&self, sim: &mut Simulator) {
+        let s = &mut sim.state;
+        (sim.grid.s, sim.grid.tolerance) = self.grid;
+        s.trig = self.trig;
+        s.time = self.time;
+        s.bolster_displacement = self.displacement;
+        s.bolster_velocity = self.velocity;
+        s.fresh_start = self.fresh_start;
+        [
+            s.friction_energy,
+            s.integral_displacement,
+            s.integral_displacement_squared,
+        ] = self.statistics;
+    }
+}
+
+impl Simulator {
+    /// The grid path of [`Simulator::advance_to`] as a transaction: when `t_end` is within the
+    /// certified horizon of the cached closed form (no event, no period boundary, nothing to
+    /// integrate), advances there and keeps the step if `accept` takes the new state, else
+    /// puts everything back as it was. `None`, with nothing done, off the grid path.
+    #[inline(always)]
+    pub fn try_grid_advance<E>(
+        &mut self,
+        t_end: f64,
+        accept: impl FnOnce(&SolverState) -> Result<(), E>,
+    ) -> Option<Result<(), E>> {
+        if !(t_end >= self.state.time && t_end - self.grid.anchor <= self.grid.limit) {
+            return None;
+        }
+        let undo = GridUndo::of(self);
+        self.grid_step(t_end);
+        Some(accept(&self.state).inspect_err(|_| undo.apply(self)))
+    }
+
+    /// The common case on a fine grid (see [`Grid`]): `t_end` within the certified horizon of
+    /// the cached closed form, nothing to integrate: evaluate (or, stuck, just move the time)
+    /// and return. The same arithmetic as the slow path's evaluation.
+    #[inline(always)]
+    pub(super) fn grid_step(&mut self, t_end: f64) -> bool {
+        let grid = &mut self.grid;
+        let s_b = t_end - grid.anchor;
+        let covered = s_b <= grid.limit;
+        if !covered {
+            return false;
+        }
+        if grid.kind == GridKind::Tracked {
+            self.grid_step_with_statistics(s_b, t_end);
+            return true;
+        }
+        if grid.kind != GridKind::Stick {
+            self.grid_slide_to(s_b);
+        }
+        self.state.time = t_end;
+        true
+    }
+
+    /// The slide's state at local time `s_b` on the grid path (by rotation, else off it), set.
+    #[inline(always)]
+    pub(super) fn grid_slide_to(&mut self, s_b: f64) -> (f64, f64) {
+        let grid = &self.grid;
+        // Only a direct form has a tolerance ≥ 0.
+        let rotated = grid
+            .form
+            .rotated_state(&mut self.state.trig, s_b, grid.tolerance);
+        let (y, v) = match rotated {
+            Some(state) => state,
+            None => self.grid_general(s_b),
+        };
+        self.grid.s = s_b;
+        self.state.bolster_displacement = y;
+        self.state.bolster_velocity = v;
+        self.state.fresh_start = false;
+        (y, v)
+    }
+
+    /// [`Simulator::grid_step`] with the statistics: the same evaluation, and the step's
+    /// closed-form integrals (a slide is armed with statistics only when it has them).
+    #[inline(never)]
+    pub(super) fn grid_step_with_statistics(&mut self, s_b: f64, t_end: f64) {
+        let grid = &self.grid;
+        // Armed with statistics, a slide always has their closed form (see `arm`).
+        if grid.tracked != GridKind::Stick {
+            let s0 = self.state.time - grid.anchor;
+            let start = (self.state.bolster_displacement, self.state.bolster_velocity);
+            let angles0 = cached_angles(&self.state.trig);
+            let end = self.grid_slide_to(s_b);
+            let angles1 = cached_angles(&self.state.trig);
+            let increments = self
+                .slide_stats
+                .as_ref()
+                .map(|stats| stats.increments((s0, s_b), (angles0, angles1), start, end));
+            if let Some((e, iy, iy2)) = increments {
+                self.add_statistics(e, iy, iy2);
+            }
+        } else {
+            let (y, len) = (self.state.bolster_displacement, t_end - self.state.time);
+            self.add_statistics(0.0, y * len, y * y * len);
+        }
+        self.state.time = t_end;
+    }
+
+    /// Adds a piece's friction energy, ∫Y_b and ∫Y_b².
+    #[inline(always)]
+    pub(super) fn add_statistics(&mut self, energy: f64, int_y: f64, int_y2: f64) {
+        self.state.friction_energy += energy;
+        self.state.integral_displacement += int_y;
+        self.state.integral_displacement_squared += int_y2;
+    }
+
+    /// A grid step of a slide the rotation does not cover (a new step, the 128th rotation,
+    /// the sinc form).
+    #[inline(never)]
+    pub(super) fn grid_general(&mut self, s: f64) -> (f64, f64) {
+        let state = match &self.active {
+            Some(Active::Slide { seg, .. }) => seg.state_cached_general(&mut self.state.trig, s),
+            // Never armed without the slide cached.
+            _ => (self.state.bolster_displacement, self.state.bolster_velocity),
+        };
+        if self.grid.kind == GridKind::Direct || self.grid.tracked == GridKind::Direct {
+            // The evaluation may have cached a new step.
+            self.grid.tolerance = self.state.trig.step_tolerance();
+        }
+        state
+    }
+
+    /// Arms the grid path when the closed form of the current mode is cached at the current
+    /// state and a search has certified local times ahead.
+    pub(super) fn arm(&mut self) {
+        self.grid.off();
+        if self.options.method != Method::Exact {
+            return;
+        }
+        let track = self.options.track_statistics;
+        let anchor = self.state.anchor.time;
+        let s_a = self.state.time - anchor;
+        let limit = match self.state.horizon {
+            Horizon::ClearUntil(c) => c,
+            Horizon::ZeroAt(z, _) => z.next_down(),
+            Horizon::Unknown => return,
+        };
+        let (kind, form) = match (self.state.mode, &self.active) {
+            (Mode::Stick, Some(Active::Stick { anchor: a, .. })) if *a == anchor => {
+                (GridKind::Stick, DirectForm::ZERO)
+            }
+            (
+                Mode::Slide(dir),
+                Some(Active::Slide {
+                    anchor: a,
+                    dir: d,
+                    seg,
+                    last,
+                    ..
+                }),
+            ) if *a == anchor && *d == dir && last.0 == s_a => match seg.direct_form() {
+                Some(form) => (GridKind::Direct, form),
+                None => (GridKind::General, DirectForm::ZERO),
+            },
+            _ => return,
+        };
+        let tolerance = if kind == GridKind::Direct {
+            self.state.trig.step_tolerance()
+        } else {
+            -1.0
+        };
+        // With statistics a slide needs their closed form and the angles at the current state.
+        let closed = kind == GridKind::Direct && self.slide_stats.is_some();
+        if track && kind != GridKind::Stick && !(closed && self.state.trig.holds(s_a)) {
+            return;
+        }
+        // Steps reaching the next excitation-period boundary take the slow path: a local time
+        // below the rounded boundary means an absolute time below it (rounding is monotone).
+        let limit = match self.next_period_boundary() {
+            Some(boundary) if track => limit.min((boundary - anchor).next_down()),
+            _ => limit,
+        };
+        self.grid = Grid {
+            limit,
+            anchor,
+            s: f64::NEG_INFINITY,
+            kind: if track { GridKind::Tracked } else { kind },
+            form,
+            tolerance,
+            tracked: kind,
+        };
+    }
+
+    /// Leaves the grid path: `Active::Slide::last` takes the grid's last step.
+    pub(super) fn disarm(&mut self) {
+        if self.grid.s != f64::NEG_INFINITY {
+            if let Some(Active::Slide { last, .. }) = &mut self.active {
+                *last = (self.grid.s, None);
+            }
+        }
+        self.grid.off();
+    }
+}

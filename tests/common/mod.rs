@@ -1,9 +1,12 @@
 //! Independent reference mathematics for the physics tests: the raw force balances written
 //! out by hand, the mechanical energy of the half model, Gauss–Legendre quadrature, a
-//! high-order Taylor integrator, proptest strategies. Nothing here calls the crate's solver
-//! arithmetic; only the parameter struct is shared.
+//! high-order Taylor integrator, proptest strategies. Nothing in this file calls the crate's
+//! solver arithmetic; only the parameter struct is shared. The simulator helpers that several
+//! physics test files share are in [`sim`].
 
 #![allow(dead_code)]
+
+pub mod sim;
 
 use friction_wedge::model::Parameters;
 use proptest::prelude::*;

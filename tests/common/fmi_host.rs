@@ -1,11 +1,11 @@
-//! The host of the tests/fmi_host_*.rs files: the BUILT FMU (target/fmu/FrictionWedge.fmu)
+//! The host of the fmi_host tests (tests/fmi_host/): the BUILT FMU (target/fmu/FrictionWedge.fmu)
 //! loaded and driven through a real FMI 2.0 importer, the `fmi` crate: the archive is
 //! unpacked, modelDescription.xml parsed, the shared library dlopen'ed and called through its
 //! C symbols, exactly as a co-simulation master would. Nothing here links the FMU's FFI layer
 //! directly.
 //!
-//! Each of those files includes this one with `#[path]` (it is not a submodule of `common`:
-//! the physics tests load no FMU).
+//! tests/fmi_host/main.rs includes this one with `#[path]` as `host` (it is not a submodule of
+//! `common`: the physics tests load no FMU).
 
 #![allow(dead_code)]
 
@@ -46,7 +46,7 @@ pub fn fmu_path() -> PathBuf {
         panic!(
             "the built FMU is missing: {} does not exist.\n\
              Build it first with `scripts/build-fmu --skip-windows` (from {}), then run \
-             `cargo test --release --test 'fmi_host_*'` again.",
+             `cargo test --release --test fmi_host` again.",
             p.display(),
             env!("CARGO_MANIFEST_DIR")
         );

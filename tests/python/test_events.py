@@ -150,7 +150,7 @@ def test_stick_exit_and_slide_from_rest_under_the_internal_excitation(new_slave)
 def test_every_event_of_10_s_at_7hz_is_the_independent_chain(new_slave):
     """The default case (15 mm, 7 Hz, from rest at 0) for 10 s: the FMU's 339 events are
     those of the piecewise-exact chain, one by one (the native count asserted in
-    tests/physics_paper.rs comes from here)."""
+    tests/physics/paper.rs comes from here)."""
     chain = PiecewiseExact(Reference(), amplitude=0.015, frequency=7.0)
     _, expected = chain.run(10.0, 0.0)
     s, events = logged_run(new_slave, 10.0)

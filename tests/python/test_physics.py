@@ -234,7 +234,7 @@ def test_paper_rk4_converges_to_the_exact_solver_with_order_two_at_5hz(simulate,
     below 0.001/omega0 = 11.7 us, and at 5 Hz (every velocity zero ends in a stick) its
     error is second order in that step: a stick freezes the position where the velocity is
     about a h, off by a h^2/2, and a stick ends at most h late but from rest with zero
-    acceleration. (Reversals make it first order: tests/physics_paper.rs,
+    acceleration. (Reversals make it first order: tests/physics/paper.rs,
     paper_rk4_converges_with_order_one_at_reversals_and_two_at_sticks, 7 and 12 Hz, too long
     for fmpy.) Measured (commit cfd4a0d, 2026-12-16), 0.5 s, max |dY_b| at the 1 ms points:
     1.86e-10, 3.70e-11, 1.02e-11 m for h = 8, 4, 2 us, fitted order 2.09."""

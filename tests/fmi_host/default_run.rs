@@ -1,21 +1,14 @@
 //! The built FMU through the `fmi` crate host (tests/common/fmi_host.rs): the default experiment,
 //! its excitation against the closed form, the XML start values against the binary, and the
 //! run bit for bit the library's (the FFI layer adds nothing).
-//!
-//! Build the FMU first: `scripts/build-fmu --skip-windows`, then
-//! `cargo test --release --test 'fmi_host_*'`.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
-
-#[path = "common/fmi_host.rs"]
-mod host;
 
 use fmi::fmi2::instance::{CoSimulation, Common};
 use fmi::fmi2::schema::{Causality, ScalarVariableElement};
 use fmi::traits::FmiImport;
 
+use crate::host::{ok, stale_hint, step_ok, tc, Host, AMPLITUDE, FREQUENCY, H, STEPS};
 use friction_wedge::model::Parameters;
 use friction_wedge::solver::{Excitation, Simulator, SolverOptions};
-use host::{ok, stale_hint, step_ok, tc, Host, AMPLITUDE, FREQUENCY, H, STEPS};
 
 // ---------------------------------------------------------------------------------------
 // Default experiment through the host; the excitation against its closed form

@@ -5,10 +5,6 @@
 //! roots known in closed form (products of linear factors, trigonometric functions) — never against
 //! numbers printed by the code.
 
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
-
-mod common;
-
 use std::f64::consts::PI;
 
 use friction_wedge::solver::first_zero;

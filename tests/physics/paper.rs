@@ -6,14 +6,10 @@
 //! the paper's qualitative results, the independent chain of tests/python/test_events.py, the exact
 //! solver, the Galerkin equations — never against numbers printed by the code.
 
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
-
-mod common;
-
 use std::f64::consts::PI;
 
-use common::assert_close;
-use common::sim::{advance, harmonic, simulator};
+use crate::common::assert_close;
+use crate::common::sim::{advance, harmonic, simulator};
 use friction_wedge::model::{Coefficients, HarmonicBalance, Parameters, SlidingDirection};
 use friction_wedge::solver::{Event, Method, Mode, Simulator, SolverOptions};
 

@@ -5,14 +5,10 @@
 //! the closed-form chain of half-cycles of the free motion with the paper's band rule — never
 //! against numbers printed by the code.
 
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
-
-mod common;
-
 use std::f64::consts::PI;
 
-use common::sim::{advance, harmonic, pattern_for};
-use common::{assert_close, parameter_sets};
+use crate::common::sim::{advance, harmonic, pattern_for};
+use crate::common::{assert_close, parameter_sets};
 use friction_wedge::model::{ClosedForm, Coefficients, Parameters, SlidingDirection};
 use friction_wedge::solver::{
     Event, EventKind, Excitation, ExcitationSource, InputTrajectory, Mode, Signal, Simulator,

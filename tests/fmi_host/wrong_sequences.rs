@@ -1,17 +1,10 @@
 //! The built FMU through the `fmi` crate host (tests/common/fmi_host.rs): wrong call sequences and
 //! arguments (calls before initialization, parameters set after it, unknown value references,
 //! wrong communication points) return fmi2Error, do not crash, and leave the instance unharmed.
-//!
-//! Build the FMU first: `scripts/build-fmu --skip-windows`, then
-//! `cargo test --release --test 'fmi_host_*'`.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
-
-#[path = "common/fmi_host.rs"]
-mod host;
 
 use fmi::fmi2::instance::{CoSimulation, Common};
 
-use host::{assert_same_runs, is_error, ok, tc, Host, Outs, AMPLITUDE, FREQUENCY, H};
+use crate::host::{assert_same_runs, is_error, ok, tc, Host, Outs, AMPLITUDE, FREQUENCY, H};
 
 /// The first outputs of an untouched default run, for "the instance is unharmed" checks.
 fn reference_first_steps(host: &Host, n: usize) -> Vec<Outs> {

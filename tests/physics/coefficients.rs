@@ -6,14 +6,10 @@
 //! the closed form, the raw force balances written out by hand, values published in the paper —
 //! never against numbers printed by the code.
 
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
-
-mod common;
-
 use std::f64::consts::FRAC_PI_2;
 
-use common::sim::pattern_for;
-use common::{
+use crate::common::sim::pattern_for;
+use crate::common::{
     assert_close, balance_residuals, force_scale, gamma_ratio, parameter_sets, sliding_signs,
     Contact, Kin,
 };

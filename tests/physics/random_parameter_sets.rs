@@ -6,12 +6,8 @@
 //! the invariants of the model (zero velocity while stuck, monotone friction energy with
 //! compressive contacts) — never against numbers printed by the code.
 
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
-
-mod common;
-
-use common::parameter_sets;
-use common::sim::{advance, harmonic, simulator};
+use crate::common::parameter_sets;
+use crate::common::sim::{advance, harmonic, simulator};
 use friction_wedge::model::{Coefficients, Parameters};
 use friction_wedge::solver::{Advance, Event, Simulator, SolverOptions};
 use proptest::prelude::*;

@@ -6,12 +6,8 @@
 //! the mechanical energy of the half model, the work of the side frame and the friction power by
 //! Gauss–Legendre quadrature — never against numbers printed by the code.
 
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
-
-mod common;
-
-use common::sim::{advance, base_motion, simulator};
-use common::{assert_close, gamma_ratio, gauss_legendre, mechanical_energy, parameter_sets};
+use crate::common::sim::{advance, base_motion, simulator};
+use crate::common::{assert_close, gamma_ratio, gauss_legendre, mechanical_energy, parameter_sets};
 use friction_wedge::model::{Coefficients, Parameters};
 use friction_wedge::solver::Simulator;
 use proptest::prelude::*;

@@ -1,19 +1,12 @@
 //! The built FMU through the `fmi` crate host (tests/common/fmi_host.rs): fmi2Discard at a contact
 //! loss and the recovery, one long step against many short ones, debug logging changes
 //! nothing; startTime and stopTime.
-//!
-//! Build the FMU first: `scripts/build-fmu --skip-windows`, then
-//! `cargo test --release --test 'fmi_host_*'`.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
-
-#[path = "common/fmi_host.rs"]
-mod host;
 
 use fmi::fmi2::instance::{CoSimulation, Common, InstanceCS};
 use fmi::fmi2::{Fmi2Error, Fmi2Res};
 use fmi::traits::FmiStatus;
 
-use host::{assert_same_runs, is_error, ok, step_ok, tc, Host, FREQUENCY, H};
+use crate::host::{assert_same_runs, is_error, ok, step_ok, tc, Host, FREQUENCY, H};
 
 // ---------------------------------------------------------------------------------------
 // Further host-level behavior

@@ -1,17 +1,10 @@
 //! The built FMU through the `fmi` crate host (tests/common/fmi_host.rs): the FMU state (get/set,
 //! serialize/deserialize into a separately loaded copy, damaged blobs refused) and fmi2Reset.
-//!
-//! Build the FMU first: `scripts/build-fmu --skip-windows`, then
-//! `cargo test --release --test 'fmi_host_*'`.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
-
-#[path = "common/fmi_host.rs"]
-mod host;
 
 use fmi::fmi2::instance::Common;
 use fmi::traits::{FmiImport, FmiStatus};
 
-use host::{assert_same_runs, is_error, ok, Host, STEPS};
+use crate::host::{assert_same_runs, is_error, ok, Host, STEPS};
 
 #[test]
 fn fmu_state_get_set_and_serialize_into_another_load() {

@@ -4,12 +4,8 @@
 //! Every check compares against a reference computed independently in this file (or in `common`):
 //! the same run in one call — never against numbers printed by the code.
 
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
-
-mod common;
-
-use common::parameter_sets;
-use common::sim::{advance, harmonic, simulator};
+use crate::common::parameter_sets;
+use crate::common::sim::{advance, harmonic, simulator};
 use friction_wedge::model::{Coefficients, Parameters};
 use friction_wedge::solver::{Advance, Event, Simulator, SolverOptions};
 use proptest::prelude::*;

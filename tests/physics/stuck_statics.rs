@@ -6,12 +6,8 @@
 //! the raw force balances written out by hand, the Coulomb inequalities — never against numbers
 //! printed by the code.
 
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
-
-mod common;
-
-use common::sim::{advance, base_motion, harmonic, simulator};
-use common::{assert_close, balance_residuals, Contact, Kin};
+use crate::common::sim::{advance, base_motion, harmonic, simulator};
+use crate::common::{assert_close, balance_residuals, Contact, Kin};
 use friction_wedge::model::{Coefficients, Loading, Parameters, StaticLine};
 use friction_wedge::solver::{Simulator, SolverOptions, StickRule};
 

@@ -5,13 +5,9 @@
 //! textbook closed forms, a high-order Taylor integration of the ODE — never against numbers
 //! printed by the code.
 
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
-
-mod common;
-
 use std::f64::consts::PI;
 
-use common::{assert_close, taylor_integrate, Forcing};
+use crate::common::{assert_close, taylor_integrate, Forcing};
 use friction_wedge::solver::{Signal, SlideSegment};
 
 fn signal_of(r: &Forcing) -> Signal {

@@ -1,17 +1,10 @@
 //! The built FMU through the `fmi` crate host (tests/common/fmi_host.rs): independent instances
 //! (interleaved in one loaded library, in two separately loaded copies, on two threads) each
 //! give the run they give alone.
-//!
-//! Build the FMU first: `scripts/build-fmu --skip-windows`, then
-//! `cargo test --release --test 'fmi_host_*'`.
-#![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
-
-#[path = "common/fmi_host.rs"]
-mod host;
 
 use fmi::fmi2::instance::{Common, InstanceCS};
 
-use host::{assert_same_runs, ok, step_ok, Host, Outs};
+use crate::host::{assert_same_runs, ok, step_ok, Host, Outs};
 
 /// Instance B gets other parameters, so any leak between the two instances shows.
 fn instantiate_b(host: &Host, name: &str) -> InstanceCS {

@@ -5,114 +5,10 @@ use std::collections::HashSet;
 use serde::{Deserialize, Serialize};
 
 use super::logging::{LogCategory, Logger};
+pub use super::machine::{allowed, name, Call, MachineState, Status};
 use super::state_blob;
 use super::variables::{BaseType, Causality, Variable};
 use super::{SlaveModel, StepOutcome};
-
-/// The states of an FMI 2.0 Co-Simulation slave.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum MachineState {
-    /// After fmi2Instantiate or fmi2Reset.
-    Instantiated,
-    /// Between fmi2EnterInitializationMode and fmi2ExitInitializationMode.
-    InitializationMode,
-    /// Ready for fmi2DoStep.
-    StepComplete,
-    /// fmi2DoStep returned fmi2Discard.
-    StepFailed,
-    /// A step was canceled (never entered: steps are synchronous).
-    StepCanceled,
-    /// After fmi2Terminate.
-    Terminated,
-    /// After fmi2Error from a step.
-    Error,
-    /// After a panic or fmi2Fatal: only fmi2FreeInstance.
-    Fatal,
-}
-
-impl MachineState {
-    const fn bit(self) -> u32 {
-        1 << (self as u32)
-    }
-}
-
-/// Allowed-state masks, one per function (FMI 2.0 standard, section 4.2.4).
-pub mod allowed {
-    use super::MachineState as S;
-
-    const fn m(states: &[S]) -> u32 {
-        let mut mask = 0;
-        let mut i = 0;
-        while i < states.len() {
-            mask |= states[i].bit();
-            i += 1;
-        }
-        mask
-    }
-
-    /// Every state but Fatal.
-    pub const NOT_FATAL: u32 = m(&[
-        S::Instantiated,
-        S::InitializationMode,
-        S::StepComplete,
-        S::StepFailed,
-        S::StepCanceled,
-        S::Terminated,
-        S::Error,
-    ]);
-    /// fmi2SetupExperiment, fmi2EnterInitializationMode.
-    pub const INSTANTIATED: u32 = m(&[S::Instantiated]);
-    /// fmi2ExitInitializationMode.
-    pub const INIT: u32 = m(&[S::InitializationMode]);
-    /// fmi2DoStep.
-    pub const STEP: u32 = m(&[S::StepComplete]);
-    /// fmi2Terminate.
-    pub const TERMINATE: u32 = m(&[S::StepComplete, S::StepFailed, S::StepCanceled, S::Error]);
-    /// fmi2Get* of variables.
-    pub const GET: u32 = m(&[
-        S::InitializationMode,
-        S::StepComplete,
-        S::StepFailed,
-        S::StepCanceled,
-        S::Terminated,
-        S::Error,
-    ]);
-    /// fmi2Set* of variables.
-    pub const SET: u32 = m(&[S::Instantiated, S::InitializationMode, S::StepComplete]);
-    /// fmi2GetRealOutputDerivatives.
-    pub const OUTPUT_DERIVATIVES: u32 = m(&[
-        S::StepComplete,
-        S::StepFailed,
-        S::StepCanceled,
-        S::Terminated,
-        S::Error,
-    ]);
-    /// fmi2Get*Status.
-    pub const STATUS: u32 = m(&[
-        S::StepComplete,
-        S::StepFailed,
-        S::StepCanceled,
-        S::Terminated,
-    ]);
-}
-
-/// Result of a checked call: `Err(status)` has already been logged.
-pub type Call<T = ()> = Result<T, Status>;
-
-/// The status codes, as returned to the host.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Status {
-    /// fmi2OK.
-    Ok,
-    /// fmi2Warning.
-    Warning,
-    /// fmi2Discard.
-    Discard,
-    /// fmi2Error.
-    Error,
-    /// fmi2Fatal.
-    Fatal,
-}
 
 /// Format version of the serialized instance state.
 pub const STATE_FORMAT_VERSION: u16 = 1;
@@ -168,19 +64,6 @@ fn variable_index(variables: &[Variable]) -> Box<[u16]> {
         index[v.value_reference as usize] = u16::try_from(i).unwrap_or(u16::MAX);
     }
     index.into_boxed_slice()
-}
-
-fn name(state: MachineState) -> &'static str {
-    match state {
-        MachineState::Instantiated => "Instantiated",
-        MachineState::InitializationMode => "InitializationMode",
-        MachineState::StepComplete => "StepComplete",
-        MachineState::StepFailed => "StepFailed",
-        MachineState::StepCanceled => "StepCanceled",
-        MachineState::Terminated => "Terminated",
-        MachineState::Error => "Error",
-        MachineState::Fatal => "Fatal",
-    }
 }
 
 impl<M: SlaveModel> Instance<M> {

@@ -8,6 +8,7 @@ pub mod checks;
 pub mod exports;
 mod instance;
 mod logging;
+mod machine;
 pub mod model_description;
 pub mod state_blob;
 pub mod variables;

@@ -161,12 +161,12 @@ fn main() {
     for (name, opts, runs) in [
         ("exact solver", exact, 101),
         (
-            "exact solver + friction energy and RMS statistics (the FMU's setting)",
+            "exact solver + friction energy and RMS statistics",
             with_stats,
             51,
         ),
         (
-            "exact solver + statistics + contact-loss search",
+            "exact solver + statistics + contact-loss search (the FMU's default options)",
             fmu_setting,
             51,
         ),
@@ -182,8 +182,10 @@ fn main() {
         println!(
             "built FMU through its C API (instantiate .. free, fmi2DoStep + fmi2GetReal of \
              bolster_displacement per step): median {one:.3} ms = {:.2}x the kernel with \
-             statistics, {:.2}x the plain exact kernel",
+             statistics, {:.2}x the kernel with the FMU's default options, {:.2}x the plain \
+             exact kernel",
             one / kernel[1],
+            one / kernel[2],
             one / kernel[0]
         );
         println!(

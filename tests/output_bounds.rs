@@ -21,14 +21,29 @@ fn log_uniform(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
     ]
 }
 
-/// A value with |x| ≤ `max`: 0, ±max, or a sign times a log-uniform magnitude.
+/// A value with |x| ≤ `max`: 0, ±max, the smallest subnormal, or a sign times a log-uniform
+/// magnitude.
 fn signed(max: f64) -> impl Strategy<Value = f64> {
     prop_oneof![
         1 => Just(0.0),
         1 => Just(max),
         1 => Just(-max),
+        1 => Just(TINY),
         6 => (any::<bool>(), log_uniform(max * 1e-40, max))
             .prop_map(|(neg, m)| if neg { -m } else { m }),
+    ]
+}
+
+/// The smallest positive double (subnormal): hosts may set it, and the fuzzer does.
+const TINY: f64 = 5e-324;
+
+/// A non-negative value ≤ `max`: 0, the smallest subnormal, or log-uniform over the doubles.
+fn non_negative(max: f64) -> impl Strategy<Value = f64> {
+    prop_oneof![
+        1 => Just(0.0),
+        1 => Just(TINY),
+        1 => Just(f64::MIN_POSITIVE),
+        4 => log_uniform(1e-300, max),
     ]
 }
 
@@ -38,7 +53,7 @@ fn signed(max: f64) -> impl Strategy<Value = f64> {
 fn parameters() -> impl Strategy<Value = Parameters> {
     let angle = |lo: f64, hi: f64| prop_oneof![Just(lo), Just(hi), lo..hi];
     let clamp = |x: f64, (lo, hi): (f64, f64)| x.clamp(lo, hi);
-    let unit = || prop_oneof![Just(0.0), Just(1.0), 0.0..1.0];
+    let unit = || prop_oneof![Just(0.0), Just(TINY), Just(1.0), 0.0..1.0];
     (
         (
             log_uniform(limits::MASS.0, limits::MASS.1),
@@ -87,8 +102,8 @@ fn excitation() -> impl Strategy<Value = Excitation> {
     let max_frequency = limits::ANGULAR_FREQUENCY.1 / (2.0 * std::f64::consts::PI);
     (
         any::<bool>(),
-        prop_oneof![Just(0.0), log_uniform(1e-30, limits::MAX_LENGTH)],
-        prop_oneof![Just(0.0), log_uniform(1e-30, max_frequency)],
+        non_negative(limits::MAX_LENGTH),
+        non_negative(max_frequency),
     )
         .prop_map(|(inputs, amplitude, frequency)| Excitation {
             source: if inputs {

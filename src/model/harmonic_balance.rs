@@ -65,5 +65,16 @@ impl HarmonicBalance {
 /// Vibration isolation rate T_s = 20 log10(y_rms / (aψ²/√2)) [dB] (eq 22), from the RMS of the
 /// nondimensional response `y_rms`.
 pub fn isolation_rate_db(y_rms: f64, a: f64, psi: f64) -> f64 {
-    20.0 * (y_rms / (a * psi * psi / std::f64::consts::SQRT_2)).log10()
+    let db = 20.0 * (y_rms / (a * psi * psi / std::f64::consts::SQRT_2)).log10();
+    // Within ±300 dB (a ratio of 1e15 either way, beyond anything measurable): also where the
+    // ratio under- or overflows (a motionless response; an excitation amplitude or frequency
+    // so small that a ψ² rounds to 0), and 0/0 (NaN) counts as motionless.
+    if db.is_nan() {
+        -MAX_ISOLATION_RATE_DB
+    } else {
+        db.clamp(-MAX_ISOLATION_RATE_DB, MAX_ISOLATION_RATE_DB)
+    }
 }
+
+/// The largest |isolation rate| reported [dB].
+pub const MAX_ISOLATION_RATE_DB: f64 = 300.0;

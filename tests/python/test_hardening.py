@@ -149,6 +149,17 @@ def test_extreme_valid_inputs_run_linearly_with_finite_outputs(new_slave):
         np.testing.assert_allclose(b, 10 * a, rtol=1e-9, atol=1e-9 * np.abs(b).max())
 
 
+@pytest.mark.parametrize("name", ["excitation_amplitude", "excitation_frequency"])
+def test_subnormal_excitation_keeps_isolation_rates_finite(new_slave, name):
+    """The fuzzer's finding: the smallest subnormal amplitude (or frequency) makes a ψ² round to
+    0 in eq (22); the isolation rates stay within ±300 dB instead of going infinite."""
+    s = new_slave().init(**{name: 5e-324})
+    s.run(0.15 if name == "excitation_amplitude" else 0.05, 0.05)
+    assert np.isfinite(outputs(s)).all()
+    for rate in ("isolation_rate", "isolation_rate_with_offset", "harmonic_balance_isolation_rate"):
+        assert abs(s.get(rate)) <= 300.0
+
+
 def test_largest_input_derivatives_keep_outputs_finite(new_slave):
     s = new_slave().init(excitation_source=1)
     vr = s.vr("bolster_external_force")

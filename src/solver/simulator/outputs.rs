@@ -162,7 +162,7 @@ impl Simulator {
     }
 
     /// Eq (22) over the completed periods: (about the mean, with the static offset) [dB];
-    /// 0 before the first period completes, clamped at -300 dB for a motionless response.
+    /// 0 before the first period completes, within ±300 dB (`isolation_rate_db`).
     pub(super) fn isolation_rates(&self) -> (f64, f64) {
         let s = &self.state;
         let key = [
@@ -194,7 +194,7 @@ impl Simulator {
         let mean_square = s.period_integral_displacement_squared / duration;
         let a = scale * e.amplitude;
         let psi = e.angular_frequency() / w0;
-        let db = |rms: f64| isolation_rate_db(scale * rms, a, psi).max(-300.0);
+        let db = |rms: f64| isolation_rate_db(scale * rms, a, psi);
         (
             db((mean_square - mean * mean).max(0.0).sqrt()),
             db(mean_square.max(0.0).sqrt()),

@@ -69,7 +69,10 @@ fn parameters() -> impl Strategy<Value = Parameters> {
         ),
         (unit(), unit()),
         (signed(limits::MAX_LENGTH), signed(limits::MAX_LENGTH)),
-        log_uniform(1e-30, limits::MAX_GRAVITY),
+        prop_oneof![
+            1 => Just(TINY),
+            4 => log_uniform(1e-300, limits::MAX_GRAVITY),
+        ],
     )
         .prop_map(
             move |(

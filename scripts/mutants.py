@@ -61,9 +61,9 @@ MUTANTS = [
            "const EVENTS_PER_ADVANCE: f64 = 256.0;", "const EVENTS_PER_ADVANCE: f64 = 1e12;",
            reason="a guard: no motion within the limits reaches the bound (it only stops a "
                   "Zeno or precision-lost motion, which valid input cannot produce)"),
-    Mutant("input-derivatives-kept-after-step", "src/fmu.rs",
-           "        self.settings.input_derivatives = [[0.0; 3]; 4];\n        self.refresh_outputs();",
-           "        self.refresh_outputs();"),
+    Mutant("input-derivatives-kept-after-step", "src/fmu/mod.rs",
+           "        self.settings.inputs.clear_derivatives();\n        // An episode ends",
+           "        // An episode ends"),
     Mutant("outputs-not-checked-after-set", "crates/fmi2-slave/src/instance.rs",
            "        if self.state != MachineState::StepComplete {\n            return Ok(());",
            "        if self.state == self.state {\n            return Ok(());",
@@ -78,13 +78,14 @@ MUTANTS = [
            "self.state.completed_periods += 1;", "self.state.completed_periods += 2;"),
     Mutant("gravity-sign-car-body", "crates/vehicle/src/car_body.rs",
            "a[(1, ONE)] -= params.gravity;", "a[(1, ONE)] += params.gravity;", "vehicle"),
-    Mutant("inputs-decided-per-value", "src/fmu.rs",
-           "            self.mark_inputs_pending();\n            return Ok(());",
-           "            if let Some(sim) = &mut self.sim {\n"
-           "                let t = sim.state().time;\n"
-           "                sim.set_inputs(self.settings.trajectory(t));\n"
-           "            }\n"
-           "            self.mark_inputs_pending();\n            return Ok(());"),
+    Mutant("inputs-decided-per-value", "src/fmu/mod.rs",
+           "    fn input_changed(&mut self) {\n        self.mark_inputs_pending();",
+           "    fn input_changed(&mut self) {\n"
+           "        if let Some(sim) = &mut self.sim {\n"
+           "            let t = sim.state().time;\n"
+           "            sim.set_inputs(self.settings.trajectory(t));\n"
+           "        }\n"
+           "        self.mark_inputs_pending();"),
     Mutant("library-unmapped-on-dlclose", "crates/fmi2-link/src/lib.rs",
            '"cargo:rustc-cdylib-link-arg=-Wl,-z,nodelete"', '"cargo:rustc-cdylib-link-arg=-Wl,-z,now"'),
     Mutant("car-body-operators-reused-too-widely", "crates/vehicle/src/car_body.rs",

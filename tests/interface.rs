@@ -5,7 +5,8 @@
 
 use fmi2_slave::model_description;
 use fmi2_slave::variables::{Causality, Kind, ModelInfo, Variable};
-use friction_wedge::fmu::{INFO, VARIABLES};
+use fmi2_slave::{LogCategory, LogSink, SlaveModel};
+use friction_wedge::fmu::{vr, FrictionWedge, INFO, VARIABLES};
 use friction_wedge::model::Parameters;
 
 fn root() -> std::path::PathBuf {
@@ -19,7 +20,7 @@ fn committed_model_description_is_the_generated_one() {
     let generated = model_description::xml(&INFO);
     assert!(
         committed == generated,
-        "modelDescription/modelDescription.xml differs from the Rust variable table in src/fmu.rs: \
+        "modelDescription/modelDescription.xml differs from the variables of src/fmu/variables.rs: \
          run `cargo run --release -p fmu-build` and commit the result"
     );
 }
@@ -72,6 +73,40 @@ fn parameter_start_values_are_the_model_defaults() {
     // Table 1 in degrees.
     assert_eq!(p.wedge_angle, 37.5_f64.to_radians());
     assert_eq!(p.side_frame_angle, 4.0_f64.to_radians());
+}
+
+#[test]
+fn declarations_agree_with_a_new_model() {
+    fmi2_slave::variables::check_declarations::<FrictionWedge>().unwrap();
+}
+
+#[test]
+fn choices_are_refused_with_their_codes() {
+    let mut m = FrictionWedge::new();
+    m.set_integer(vr::solver_method, 5).unwrap();
+    assert_eq!(m.get_integer(vr::solver_method).unwrap(), 5);
+    let e = m.initialize(0.0, &Silent).unwrap_err();
+    assert_eq!(
+        e,
+        "solver_method = 5 is invalid: valid is 0 (exact) or 1 (paper RK4)"
+    );
+    let mut m = FrictionWedge::new();
+    m.set_integer(vr::contact_loss_action, 3).unwrap();
+    assert_eq!(
+        m.initialize(0.0, &Silent).unwrap_err(),
+        "contact_loss_action = 3 is invalid: valid is 0 (continue and warn), 1 (discard) or 2 \
+         (continue, log, return fmi2OK)"
+    );
+}
+
+/// A log sink that drops everything.
+struct Silent;
+
+impl LogSink for Silent {
+    fn enabled(&self, _: LogCategory) -> bool {
+        false
+    }
+    fn log(&self, _: LogCategory, _: &str) {}
 }
 
 #[test]

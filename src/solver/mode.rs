@@ -39,25 +39,6 @@ pub enum StickRule {
     Coulomb,
 }
 
-impl StickRule {
-    /// Integer code used by the FMU (0 band, 1 Coulomb).
-    pub fn code(self) -> i32 {
-        match self {
-            StickRule::Band => 0,
-            StickRule::Coulomb => 1,
-        }
-    }
-
-    /// From the FMU's integer code.
-    pub fn from_code(code: i32) -> Option<Self> {
-        match code {
-            0 => Some(StickRule::Band),
-            1 => Some(StickRule::Coulomb),
-            _ => None,
-        }
-    }
-}
-
 /// Integration method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 pub enum Method {
@@ -67,23 +48,4 @@ pub enum Method {
     /// The paper's fixed-step classical RK4 (max step 0.001 in τ = ω0 t), mode switch at the
     /// end of the step in which ẏ changes sign: first order at events.
     PaperRk4,
-}
-
-impl Method {
-    /// Integer code used by the FMU (0 exact, 1 RK4).
-    pub fn code(self) -> i32 {
-        match self {
-            Method::Exact => 0,
-            Method::PaperRk4 => 1,
-        }
-    }
-
-    /// From the FMU's integer code.
-    pub fn from_code(code: i32) -> Option<Self> {
-        match code {
-            0 => Some(Method::Exact),
-            1 => Some(Method::PaperRk4),
-            _ => None,
-        }
-    }
 }

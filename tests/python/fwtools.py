@@ -410,7 +410,7 @@ class Slave(fmudriver.Slave):
         super().__init__(unzipdir, model_description, name=name, **kwargs)
 
     def events(self):
-        """The ``logEvents`` messages (``describe`` in src/fmu.rs: "t = <15 decimals> s:
+        """The ``logEvents`` messages (``describe`` in src/fmu/mod.rs: "t = <15 decimals> s:
         <from> -> <to> (<kind>) at bolster_displacement = <10 digits> m") parsed into
         tuples (time, from, to, kind, bolster_displacement); needs logEvents switched on."""
         out = []

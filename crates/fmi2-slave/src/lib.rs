@@ -1,9 +1,13 @@
 //! The FMI 2.0 Co-Simulation layer: a generic slave (instance state machine, value-reference
 //! checks, logging, FMU state, the C API) driving any [`SlaveModel`]. It knows nothing of the
-//! models it drives: a model crate implements [`SlaveModel`] and invokes [`export_fmi2!`] once
-//! in its cdylib to get the 34 `extern "C"` functions of FMI 2.0 Co-Simulation.
+//! models it drives: a model crate declares its variables with [`variables!`], implements
+//! [`SlaveModel`] and invokes [`export_fmi2!`] once in its cdylib to get the 34 `extern "C"`
+//! functions of FMI 2.0 Co-Simulation.
 
 pub mod checks;
+mod codes;
+mod declare;
+pub mod docs;
 #[doc(hidden)]
 pub mod exports;
 mod instance;

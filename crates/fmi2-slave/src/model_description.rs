@@ -2,7 +2,7 @@
 
 use std::fmt::Write;
 
-use super::variables::{BaseType, Causality, Kind, ModelInfo, Variability};
+use super::variables::{BaseType, Causality, ModelInfo};
 
 /// Log categories every FMU of this layer offers; `logEvents` is described by the model
 /// ([`ModelInfo::events_description`]).
@@ -125,17 +125,8 @@ fn render(m: &ModelInfo, guid: &str) -> String {
     );
     let _ = writeln!(x, "  <ModelVariables>");
     for (i, v) in m.variables.iter().enumerate() {
-        let causality = match v.causality {
-            Causality::Parameter => "parameter",
-            Causality::CalculatedParameter => "calculatedParameter",
-            Causality::Input => "input",
-            Causality::Output => "output",
-        };
-        let variability = match v.variability {
-            Variability::Fixed => "fixed",
-            Variability::Discrete => "discrete",
-            Variability::Continuous => "continuous",
-        };
+        let causality = v.causality.attribute();
+        let variability = v.variability.attribute();
         let initial = match (v.causality, v.kind) {
             (Causality::Parameter | Causality::Input, _) => "",
             _ => r#" initial="calculated""#,
@@ -170,27 +161,11 @@ fn render(m: &ModelInfo, guid: &str) -> String {
                 }
             }
         }
-        let elem = match v.kind {
-            Kind::Real(s) => {
-                if let Some(s) = s {
-                    let _ = write!(attrs, r#" start="{}""#, real(s));
-                }
-                "Real"
-            }
-            Kind::Integer(s) => {
-                if let Some(s) = s {
-                    let _ = write!(attrs, r#" start="{s}""#);
-                }
-                "Integer"
-            }
-            Kind::Boolean(s) => {
-                if let Some(s) = s {
-                    let _ = write!(attrs, r#" start="{s}""#);
-                }
-                "Boolean"
-            }
-        };
-        let _ = writeln!(x, "      <{elem}{attrs}/>");
+        let start = v.kind.start_text();
+        if !start.is_empty() {
+            let _ = write!(attrs, r#" start="{start}""#);
+        }
+        let _ = writeln!(x, "      <{}{attrs}/>", v.kind.type_name());
         let _ = writeln!(x, "    </ScalarVariable>");
     }
     let _ = writeln!(x, "  </ModelVariables>");

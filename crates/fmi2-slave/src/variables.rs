@@ -1,5 +1,11 @@
-//! Model-variable descriptions: the one source of truth for modelDescription.xml and the
-//! value references the C API accepts.
+//! Model-variable descriptions: the one source of truth for modelDescription.xml, the
+//! documentation tables and the value references the C API accepts. A model declares its
+//! variables once with [`variables!`](crate::variables!).
+
+pub use crate::codes::{Code, Codes, IntegerEnum};
+#[doc(hidden)]
+pub use crate::declare::derivative_rate;
+pub use crate::declare::{check_declarations, Field, InputRules, RealInput};
 
 /// FMI 2.0 causality.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -130,6 +136,143 @@ impl ModelInfo {
     /// The variable named `name`.
     pub fn by_name(&self, name: &str) -> Option<&'static Variable> {
         self.variables.iter().find(|v| v.name == name)
+    }
+}
+
+impl Causality {
+    /// The `causality` attribute of modelDescription.xml.
+    pub const fn attribute(self) -> &'static str {
+        match self {
+            Causality::Parameter => "parameter",
+            Causality::CalculatedParameter => "calculatedParameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+        }
+    }
+}
+
+impl Variability {
+    /// The `variability` attribute of modelDescription.xml.
+    pub const fn attribute(self) -> &'static str {
+        match self {
+            Variability::Fixed => "fixed",
+            Variability::Discrete => "discrete",
+            Variability::Continuous => "continuous",
+        }
+    }
+}
+
+impl Kind {
+    /// The element name of the type: `Real`, `Integer` or `Boolean`.
+    pub const fn type_name(&self) -> &'static str {
+        match self {
+            Kind::Real(_) => "Real",
+            Kind::Integer(_) => "Integer",
+            Kind::Boolean(_) => "Boolean",
+        }
+    }
+
+    /// The start value as modelDescription.xml writes it (shortest round-trip text for a
+    /// Real), empty without one.
+    pub fn start_text(&self) -> String {
+        match self {
+            Kind::Real(s) => s.map(|x| format!("{x:?}")).unwrap_or_default(),
+            Kind::Integer(s) => s.map(|x| x.to_string()).unwrap_or_default(),
+            Kind::Boolean(s) => s.map(|x| x.to_string()).unwrap_or_default(),
+        }
+    }
+}
+
+/// The rows of [`variables!`](crate::variables!) are built with these: `new` from the name,
+/// value reference, type with start value and causality, then one method per optional
+/// attribute. Each is `const`, so a misuse (a range on a Boolean) fails the build.
+impl Variable {
+    /// A variable without unit, range or description. Its variability follows from the
+    /// causality: fixed for (calculated) parameters, continuous for Real inputs and outputs,
+    /// discrete for the others (FMI 2.0 allows nothing else for Integer and Boolean).
+    pub const fn new(
+        name: &'static str,
+        value_reference: u32,
+        kind: Kind,
+        causality: Causality,
+    ) -> Self {
+        let variability = match (causality, kind) {
+            (Causality::Parameter | Causality::CalculatedParameter, _) => Variability::Fixed,
+            (_, Kind::Real(_)) => Variability::Continuous,
+            _ => Variability::Discrete,
+        };
+        Variable {
+            name,
+            value_reference,
+            kind,
+            causality,
+            variability,
+            unit: None,
+            display_unit: None,
+            range: None,
+            description: "",
+        }
+    }
+
+    /// With its description.
+    pub const fn about(mut self, description: &'static str) -> Self {
+        self.description = description;
+        self
+    }
+
+    /// With a unit (one of the model's unit definitions).
+    pub const fn unit(mut self, unit: &'static str) -> Self {
+        self.unit = Some(unit);
+        self
+    }
+
+    /// With a display unit (one of its unit's display units).
+    pub const fn display(mut self, display_unit: &'static str) -> Self {
+        self.display_unit = Some(display_unit);
+        self
+    }
+
+    /// With inclusive bounds (Real or Integer).
+    pub const fn range(mut self, lo: f64, hi: f64) -> Self {
+        assert!(
+            !matches!(self.kind, Kind::Boolean(_)),
+            "a Boolean variable has no range"
+        );
+        self.range = Some((lo, hi));
+        self
+    }
+
+    /// A Real output that changes only at events.
+    pub const fn discrete(mut self) -> Self {
+        self.variability = Variability::Discrete;
+        self
+    }
+
+    /// An Integer selecting one of the codes of an enumeration: its start value (the first
+    /// code), range and description come from the code table
+    /// ([`integer_codes!`](crate::integer_codes!)).
+    pub const fn codes(mut self, codes: Codes) -> Self {
+        assert!(
+            matches!(self.kind, Kind::Integer(_)),
+            "only an Integer variable selects codes"
+        );
+        self.kind = Kind::Integer(Some(codes.start()));
+        self.range = Some(codes.range());
+        self.description = codes.description;
+        self
+    }
+}
+
+/// Fails the build (called in a constant) unless `value_references` increase strictly: the
+/// variable table is sorted by value reference and each is unique.
+pub const fn assert_sorted(value_references: &[u32]) {
+    let mut i = 1;
+    while i < value_references.len() {
+        assert!(
+            value_references[i] > value_references[i - 1],
+            "value references must increase strictly down the variable table"
+        );
+        i += 1;
     }
 }
 

@@ -9,20 +9,23 @@ use std::ffi::{c_char, c_void, CStr};
 use std::sync::Mutex;
 
 use fmi2_slave::exports::*;
-use fmi2_slave::variables::{output, param, ModelInfo, Unit, Variable};
+use fmi2_slave::variables::{ModelInfo, Unit};
 use fmi2_slave::{Log, SlaveModel, StepOutcome};
 use fmi_sys::fmi2::*;
 
-static VARIABLES: [Variable; 2] = [
-    param("panic_on_step", 1, 0.0, None, "1: fmi2DoStep panics"),
-    output("y", 100, None, "time"),
-];
+fmi2_slave::variables! {
+    impl Panicky;
+    panic_on_step: Real(0.0) = 1, Parameter about("1: fmi2DoStep panics")
+        => field(panic_on_step);
+    y: Real = 100, Output about("time") => get(|m| Ok(m.t));
+}
+
 static UNITS: [Unit; 0] = [];
 static INFO: ModelInfo = ModelInfo {
     model_identifier: "Panicky",
     description: "test model",
     version: "0",
-    variables: &VARIABLES,
+    variables: VARIABLES,
     units: &UNITS,
     default_experiment: (0.0, 1.0, 0.1),
     max_output_derivative_order: 0,
@@ -44,26 +47,25 @@ impl SlaveModel for Panicky {
         Self::default()
     }
     fn get_real(&self, vr: u32) -> Result<f64, String> {
-        Ok(if vr == 1 { self.panic_on_step } else { self.t })
+        self.read_real(vr)
     }
-    fn get_integer(&self, _: u32) -> Result<i32, String> {
-        Err("none".into())
+    fn get_integer(&self, vr: u32) -> Result<i32, String> {
+        self.read_integer(vr)
     }
-    fn get_boolean(&self, _: u32) -> Result<bool, String> {
-        Err("none".into())
+    fn get_boolean(&self, vr: u32) -> Result<bool, String> {
+        self.read_boolean(vr)
     }
-    fn set_real(&mut self, _: u32, value: f64) -> Result<(), String> {
-        self.panic_on_step = value;
-        Ok(())
+    fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
+        self.write_real(vr, value)
     }
-    fn set_integer(&mut self, _: u32, _: i32) -> Result<(), String> {
-        Err("none".into())
+    fn set_integer(&mut self, vr: u32, value: i32) -> Result<(), String> {
+        self.write_integer(vr, value)
     }
-    fn set_boolean(&mut self, _: u32, _: bool) -> Result<(), String> {
-        Err("none".into())
+    fn set_boolean(&mut self, vr: u32, value: bool) -> Result<(), String> {
+        self.write_boolean(vr, value)
     }
-    fn set_real_input_derivative(&mut self, _: u32, _: i32, _: f64) -> Result<(), String> {
-        Err("none".into())
+    fn set_real_input_derivative(&mut self, vr: u32, order: i32, v: f64) -> Result<(), String> {
+        self.write_real_input_derivative(vr, order, v)
     }
     fn real_output_derivative(&self, _: u32, _: i32) -> Result<f64, String> {
         Err("none".into())
@@ -331,4 +333,27 @@ fn model_description_and_state_name_only_the_model() {
             assert!(!text.contains(word), "'{word}' in {text}");
         }
     }
+}
+
+#[test]
+fn the_declared_table_and_dispatch_agree() {
+    fmi2_slave::variables::check_declarations::<Panicky>().unwrap();
+    assert_eq!((vr::panic_on_step, vr::y), (1, 100));
+    assert_eq!(var::y.name, "y");
+    let mut m = Panicky::new();
+    m.set_real(vr::panic_on_step, 2.0).unwrap();
+    assert_eq!(m.get_real(vr::panic_on_step).unwrap(), 2.0);
+    assert_eq!(
+        m.set_real(vr::y, 1.0).unwrap_err(),
+        "value reference 100 cannot be set"
+    );
+    assert_eq!(
+        m.get_real(7).unwrap_err(),
+        "no Real variable with value reference 7"
+    );
+    assert_eq!(
+        m.set_real_input_derivative(vr::panic_on_step, 1, 0.0)
+            .unwrap_err(),
+        "value reference 1 is not an input"
+    );
 }

@@ -9,86 +9,103 @@ use serde::{Deserialize, Serialize};
 use crate::common::UNITS;
 use crate::track::{Track, TrackParameters, MAX_ORDER, SIDE_FRAMES};
 use fmi2_slave::checks::{restore_model_state, save_model_state};
-use fmi2_slave::variables::{
-    calculated, output, param, ranged, var, Causality as C, Kind, ModelInfo, Variability as V,
-    Variable,
-};
+use fmi2_slave::variables::{Causality, ModelInfo};
 use fmi2_slave::{Log, SlaveModel, StepOutcome};
-
-/// Value references: parameters 1–29, outputs 100–139, calculated 140–159.
-pub mod vr {
-    #![allow(missing_docs)]
-    pub const SPEED: u32 = 1;
-    pub const BOGIE_HALF_SPACING: u32 = 2;
-    pub const HALF_WHEELBASE: u32 = 3;
-    pub const SHORTEST_WAVELENGTH: u32 = 4;
-    pub const LONGEST_WAVELENGTH: u32 = 5;
-    pub const FADE_IN_DISTANCE: u32 = 6;
-    pub const TRACK_CLASS: u32 = 20;
-    pub const SEED: u32 = 21;
-    pub const COMPONENT_COUNT: u32 = 22;
-    /// Side frame k (0..4), quantity q (0 displacement, 1 velocity, 2 acceleration): 100 + 3k + q.
-    pub const FIRST_OUTPUT: u32 = 100;
-    pub const PROFILE_STANDARD_DEVIATION: u32 = 140;
-}
 
 const INF: f64 = f64::INFINITY;
 
-const fn int_param(
-    name: &'static str,
-    r: u32,
-    start: i32,
-    lo: f64,
-    hi: f64,
-    d: &'static str,
-) -> Variable {
-    ranged(
-        var(
-            name,
-            r,
-            Kind::Integer(Some(start)),
-            C::Parameter,
-            V::Fixed,
-            None,
-            d,
-        ),
-        lo,
-        hi,
-    )
-}
+// The side frames, in the order of `SIDE_FRAMES`.
+const FRONT_LEFT: usize = 0;
+const FRONT_RIGHT: usize = 1;
+const REAR_LEFT: usize = 2;
+const REAR_RIGHT: usize = 3;
 
-#[rustfmt::skip]
-static VARIABLES: [Variable; 22] = [
-    ranged(param("speed", vr::SPEED, 60.0 / 3.6, Some("m/s"), "Running speed V (default 60 km/h)"), 0.0, INF),
-    ranged(param("bogie_half_spacing", vr::BOGIE_HALF_SPACING, 2.705, Some("m"), "Half the bogie center distance l: the rear bogie sees the front bogie's track 2l/V later"), 0.0, INF),
-    ranged(param("half_wheelbase", vr::HALF_WHEELBASE, 0.914, Some("m"), "Half the bogie wheelbase a: a side frame moves with the mean rail height under its two axles"), 0.0, INF),
-    ranged(param("shortest_wavelength", vr::SHORTEST_WAVELENGTH, 1.0, Some("m"), "Shortest wavelength of the profile"), 0.0, INF),
-    ranged(param("longest_wavelength", vr::LONGEST_WAVELENGTH, 100.0, Some("m"), "Longest wavelength of the profile"), 0.0, INF),
-    ranged(param("fade_in_distance", vr::FADE_IN_DISTANCE, 20.0, Some("m"), "Length of the C3 fade-in of the profile at the start (everything starts at rest)"), 0.0, INF),
-    int_param("track_class", vr::TRACK_CLASS, 4, 1.0, 6.0, "FRA track class 1..6 of the vertical-profile PSD"),
-    int_param("seed", vr::SEED, 1, -2_147_483_648.0, 2_147_483_647.0, "Seed of the random phases (SplitMix64)"),
-    int_param("component_count", vr::COMPONENT_COUNT, 512, 1.0, 100_000.0, "Number of cosines per rail"),
-    output("front_left_side_frame_displacement", 100, Some("m"), "Vertical displacement of the front-left side frame, + up"),
-    output("front_left_side_frame_velocity", 101, Some("m/s"), "Vertical velocity of the front-left side frame"),
-    output("front_left_side_frame_acceleration", 102, Some("m/s2"), "Vertical acceleration of the front-left side frame"),
-    output("front_right_side_frame_displacement", 103, Some("m"), "Vertical displacement of the front-right side frame, + up"),
-    output("front_right_side_frame_velocity", 104, Some("m/s"), "Vertical velocity of the front-right side frame"),
-    output("front_right_side_frame_acceleration", 105, Some("m/s2"), "Vertical acceleration of the front-right side frame"),
-    output("rear_left_side_frame_displacement", 106, Some("m"), "Vertical displacement of the rear-left side frame, + up"),
-    output("rear_left_side_frame_velocity", 107, Some("m/s"), "Vertical velocity of the rear-left side frame"),
-    output("rear_left_side_frame_acceleration", 108, Some("m/s2"), "Vertical acceleration of the rear-left side frame"),
-    output("rear_right_side_frame_displacement", 109, Some("m"), "Vertical displacement of the rear-right side frame, + up"),
-    output("rear_right_side_frame_velocity", 110, Some("m/s"), "Vertical velocity of the rear-right side frame"),
-    output("rear_right_side_frame_acceleration", 111, Some("m/s2"), "Vertical acceleration of the rear-right side frame"),
-    calculated("profile_standard_deviation", vr::PROFILE_STANDARD_DEVIATION, Some("m"), "Standard deviation of each rail's profile after the fade-in, sqrt(sum a_n^2/2)"),
-];
+fmi2_slave::variables! {
+    impl TrackFmu;
+
+    speed: Real(60.0 / 3.6) = 1, Parameter unit("m/s") range(0.0, INF)
+        about("Running speed V (default 60 km/h)")
+        => field(params.speed);
+    bogie_half_spacing: Real(2.705) = 2, Parameter unit("m") range(0.0, INF)
+        about("Half the bogie center distance l: the rear bogie sees the front bogie's track \
+               2l/V later")
+        => field(params.bogie_half_spacing);
+    half_wheelbase: Real(0.914) = 3, Parameter unit("m") range(0.0, INF)
+        about("Half the bogie wheelbase a: a side frame moves with the mean rail height under \
+               its two axles")
+        => field(params.half_wheelbase);
+    shortest_wavelength: Real(1.0) = 4, Parameter unit("m") range(0.0, INF)
+        about("Shortest wavelength of the profile")
+        => field(params.shortest_wavelength);
+    longest_wavelength: Real(100.0) = 5, Parameter unit("m") range(0.0, INF)
+        about("Longest wavelength of the profile")
+        => field(params.longest_wavelength);
+    fade_in_distance: Real(20.0) = 6, Parameter unit("m") range(0.0, INF)
+        about("Length of the C3 fade-in of the profile at the start (everything starts at \
+               rest)")
+        => field(params.fade_in_distance);
+    track_class: Integer(4) = 20, Parameter range(1.0, 6.0)
+        about("FRA track class 1..6 of the vertical-profile PSD")
+        => field(params.track_class);
+    seed: Integer(1) = 21, Parameter range(-2_147_483_648.0, 2_147_483_647.0)
+        about("Seed of the random phases (SplitMix64)")
+        => field(params.seed);
+    component_count: Integer(512) = 22, Parameter range(1.0, 100_000.0)
+        about("Number of cosines per rail")
+        => field(params.component_count);
+
+    // Outputs: the jet of each side frame's displacement at the current time (derivatives
+    // through fmi2GetRealOutputDerivatives).
+    front_left_side_frame_displacement: Real = 100, Output unit("m")
+        about("Vertical displacement of the front-left side frame, + up")
+        => jet(|m, n| m.side_frame(FRONT_LEFT, n));
+    front_left_side_frame_velocity: Real = 101, Output unit("m/s")
+        about("Vertical velocity of the front-left side frame")
+        => jet(|m, n| m.side_frame(FRONT_LEFT, n + 1));
+    front_left_side_frame_acceleration: Real = 102, Output unit("m/s2")
+        about("Vertical acceleration of the front-left side frame")
+        => jet(|m, n| m.side_frame(FRONT_LEFT, n + 2));
+    front_right_side_frame_displacement: Real = 103, Output unit("m")
+        about("Vertical displacement of the front-right side frame, + up")
+        => jet(|m, n| m.side_frame(FRONT_RIGHT, n));
+    front_right_side_frame_velocity: Real = 104, Output unit("m/s")
+        about("Vertical velocity of the front-right side frame")
+        => jet(|m, n| m.side_frame(FRONT_RIGHT, n + 1));
+    front_right_side_frame_acceleration: Real = 105, Output unit("m/s2")
+        about("Vertical acceleration of the front-right side frame")
+        => jet(|m, n| m.side_frame(FRONT_RIGHT, n + 2));
+    rear_left_side_frame_displacement: Real = 106, Output unit("m")
+        about("Vertical displacement of the rear-left side frame, + up")
+        => jet(|m, n| m.side_frame(REAR_LEFT, n));
+    rear_left_side_frame_velocity: Real = 107, Output unit("m/s")
+        about("Vertical velocity of the rear-left side frame")
+        => jet(|m, n| m.side_frame(REAR_LEFT, n + 1));
+    rear_left_side_frame_acceleration: Real = 108, Output unit("m/s2")
+        about("Vertical acceleration of the rear-left side frame")
+        => jet(|m, n| m.side_frame(REAR_LEFT, n + 2));
+    rear_right_side_frame_displacement: Real = 109, Output unit("m")
+        about("Vertical displacement of the rear-right side frame, + up")
+        => jet(|m, n| m.side_frame(REAR_RIGHT, n));
+    rear_right_side_frame_velocity: Real = 110, Output unit("m/s")
+        about("Vertical velocity of the rear-right side frame")
+        => jet(|m, n| m.side_frame(REAR_RIGHT, n + 1));
+    rear_right_side_frame_acceleration: Real = 111, Output unit("m/s2")
+        about("Vertical acceleration of the rear-right side frame")
+        => jet(|m, n| m.side_frame(REAR_RIGHT, n + 2));
+
+    profile_standard_deviation: Real = 140, CalculatedParameter unit("m")
+        about("Standard deviation of each rail's profile after the fade-in, sqrt(sum a_n^2/2)")
+        => get(|m| m.standard_deviation());
+}
 
 /// Identity and interface of the TrackIrregularity FMU.
 pub static INFO: ModelInfo = ModelInfo {
     model_identifier: "TrackIrregularity",
-    description: "Vertical track irregularity (FRA track-class PSD, seeded random phases) under the four side frames of a wagon on two bogies, with the wheelbase and bogie-spacing delays",
+    description: "Vertical track irregularity (FRA track-class PSD, seeded random phases) under \
+                  the four side frames of a wagon on two bogies, with the wheelbase and \
+                  bogie-spacing delays",
     version: env!("CARGO_PKG_VERSION"),
-    variables: &VARIABLES,
+    variables: VARIABLES,
     units: &UNITS,
     default_experiment: (0.0, 10.0, 0.001),
     max_output_derivative_order: 3,
@@ -121,11 +138,12 @@ pub struct TrackFmu {
 type Jet = [f64; MAX_ORDER + 1];
 
 impl TrackFmu {
-    fn value(&self, r: u32, order: usize) -> Result<f64, String> {
-        let k = (r - vr::FIRST_OUTPUT) as usize / 3;
-        let q = (r - vr::FIRST_OUTPUT) as usize % 3;
-        if k >= SIDE_FRAMES.len() || q + order > MAX_ORDER {
-            return Err(format!("no Real output with value reference {r}"));
+    /// The time derivative of order `order` of side frame `k`'s displacement now.
+    fn side_frame(&self, k: usize, order: usize) -> Result<f64, String> {
+        if k >= SIDE_FRAMES.len() || order > MAX_ORDER {
+            return Err(format!(
+                "no derivative of order {order} of side frame {k} (valid: orders 0..={MAX_ORDER})"
+            ));
         }
         let jet = match &self.running {
             Some((track, t)) => {
@@ -142,14 +160,18 @@ impl TrackFmu {
             }
             None => Track::new(self.params)?.side_frame_jet(k, 0.0),
         };
-        Ok(jet[q + order])
+        Ok(jet[order])
     }
 
     /// Every output evaluated (the generic layer's default check, done where the parameters
     /// first apply).
     fn check_all_outputs(&self) -> Result<(), String> {
-        for r in vr::FIRST_OUTPUT..vr::FIRST_OUTPUT + 12 {
-            let x = self.value(r, 0)?;
+        for v in VARIABLES
+            .iter()
+            .filter(|v| v.causality == Causality::Output)
+        {
+            let r = v.value_reference;
+            let x = self.read_real(r)?;
             if !x.is_finite() {
                 return Err(format!("output {r} would be {x}"));
             }
@@ -180,66 +202,31 @@ impl SlaveModel for TrackFmu {
     }
 
     fn get_real(&self, r: u32) -> Result<f64, String> {
-        let p = &self.params;
-        Ok(match r {
-            vr::SPEED => p.speed,
-            vr::BOGIE_HALF_SPACING => p.bogie_half_spacing,
-            vr::HALF_WHEELBASE => p.half_wheelbase,
-            vr::SHORTEST_WAVELENGTH => p.shortest_wavelength,
-            vr::LONGEST_WAVELENGTH => p.longest_wavelength,
-            vr::FADE_IN_DISTANCE => p.fade_in_distance,
-            vr::PROFILE_STANDARD_DEVIATION => self.standard_deviation()?,
-            r if (vr::FIRST_OUTPUT..vr::FIRST_OUTPUT + 12).contains(&r) => self.value(r, 0)?,
-            r => return Err(format!("no Real variable with value reference {r}")),
-        })
+        self.read_real(r)
     }
 
     fn get_integer(&self, r: u32) -> Result<i32, String> {
-        Ok(match r {
-            vr::TRACK_CLASS => self.params.track_class,
-            vr::SEED => self.params.seed,
-            vr::COMPONENT_COUNT => self.params.component_count,
-            r => return Err(format!("no Integer variable with value reference {r}")),
-        })
+        self.read_integer(r)
     }
 
     fn get_boolean(&self, r: u32) -> Result<bool, String> {
-        Err(format!("no Boolean variable with value reference {r}"))
+        self.read_boolean(r)
     }
 
     fn set_real(&mut self, r: u32, v: f64) -> Result<(), String> {
-        let p = &mut self.params;
-        let slot = match r {
-            vr::SPEED => &mut p.speed,
-            vr::BOGIE_HALF_SPACING => &mut p.bogie_half_spacing,
-            vr::HALF_WHEELBASE => &mut p.half_wheelbase,
-            vr::SHORTEST_WAVELENGTH => &mut p.shortest_wavelength,
-            vr::LONGEST_WAVELENGTH => &mut p.longest_wavelength,
-            vr::FADE_IN_DISTANCE => &mut p.fade_in_distance,
-            _ => return Err(format!("value reference {r} cannot be set")),
-        };
-        *slot = v;
-        Ok(())
+        self.write_real(r, v)
     }
 
     fn set_integer(&mut self, r: u32, v: i32) -> Result<(), String> {
-        let p = &mut self.params;
-        let slot = match r {
-            vr::TRACK_CLASS => &mut p.track_class,
-            vr::SEED => &mut p.seed,
-            vr::COMPONENT_COUNT => &mut p.component_count,
-            _ => return Err(format!("value reference {r} cannot be set")),
-        };
-        *slot = v;
-        Ok(())
+        self.write_integer(r, v)
     }
 
-    fn set_boolean(&mut self, r: u32, _v: bool) -> Result<(), String> {
-        Err(format!("value reference {r} cannot be set"))
+    fn set_boolean(&mut self, r: u32, v: bool) -> Result<(), String> {
+        self.write_boolean(r, v)
     }
 
-    fn set_real_input_derivative(&mut self, r: u32, _order: i32, _v: f64) -> Result<(), String> {
-        Err(format!("value reference {r} is not an input"))
+    fn set_real_input_derivative(&mut self, r: u32, order: i32, v: f64) -> Result<(), String> {
+        self.write_real_input_derivative(r, order, v)
     }
 
     fn real_output_derivative(&self, r: u32, order: i32) -> Result<f64, String> {
@@ -248,10 +235,7 @@ impl SlaveModel for TrackFmu {
                 "derivative order {order} is not supported: valid is 1..=3"
             ));
         }
-        if !(vr::FIRST_OUTPUT..vr::FIRST_OUTPUT + 12).contains(&r) {
-            return Err(format!("value reference {r} is not a Real output"));
-        }
-        self.value(r, order as usize)
+        self.read_real_derivative(r, order as usize)
     }
 
     fn initialize(&mut self, start_time: f64, _log: Log) -> Result<(), String> {

@@ -1,10 +1,12 @@
-//! The committed modelDescription files of the vehicle FMUs are generated from the Rust
-//! variable tables; they must not drift. Run `scripts/build-fmu` to regenerate them.
+//! The committed modelDescription files of the vehicle FMUs are generated from their
+//! variable declarations; they must not drift. Run `scripts/build-fmu` to regenerate them.
 
 use std::path::PathBuf;
 
 use fmi2_slave::model_description;
 use fmi2_slave::variables::ModelInfo;
+use vehicle::car_body_fmu::CarBodyFmu;
+use vehicle::track_fmu::TrackFmu;
 
 fn committed(name: &str) -> String {
     let p = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -46,4 +48,11 @@ fn car_body_model_description_is_generated() {
 #[test]
 fn track_model_description_is_generated() {
     check(&vehicle::track_fmu::INFO, "TrackIrregularity.xml");
+}
+
+#[test]
+fn declarations_agree_with_a_new_model() {
+    use fmi2_slave::variables::check_declarations;
+    assert_eq!(check_declarations::<CarBodyFmu>(), Ok(()));
+    assert_eq!(check_declarations::<TrackFmu>(), Ok(()));
 }

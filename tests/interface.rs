@@ -1,10 +1,11 @@
-//! The variable table is the single source of truth: the committed modelDescription.xml, the
-//! README's variable list and the parameter defaults must agree with it.
+//! The variable declarations are the single source of truth: the committed
+//! modelDescription.xml, the README's variable table, docs/model.md's summary and the
+//! parameter defaults must agree with them.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
-use fmi2_slave::model_description;
 use fmi2_slave::variables::{Causality, Kind, ModelInfo, Variable};
+use fmi2_slave::{docs, model_description};
 use fmi2_slave::{LogCategory, LogSink, SlaveModel};
 use friction_wedge::fmu::{vr, FrictionWedge, INFO, VARIABLES};
 use friction_wedge::model::Parameters;
@@ -151,14 +152,52 @@ fn the_contract_names_of_the_fmu_issue_exist() {
 }
 
 #[test]
-fn readme_lists_every_variable() {
+fn readme_variable_table_is_the_generated_one() {
     let readme = std::fs::read_to_string(root().join("README.md")).unwrap_or_default();
+    let table = docs::variable_table(&INFO);
+    assert!(
+        docs::splice(&readme, "variables:FrictionWedge", &table).as_ref() == Ok(&readme),
+        "README.md's FrictionWedge variable table differs from src/fmu/variables.rs: run \
+         `cargo run --release -p fmu-build` and commit the result"
+    );
+}
+
+/// docs/model.md §8 summarizes the variables by value-reference range: every variable falls
+/// in a range, and every range holds a variable.
+#[test]
+fn model_doc_ranges_cover_the_variables() {
+    let doc = std::fs::read_to_string(root().join("docs/model.md")).unwrap_or_default();
+    let section = doc
+        .split("\n## 8. ")
+        .nth(1)
+        .and_then(|s| s.split("\n## ").next())
+        .expect("docs/model.md has a §8");
+    let ranges: Vec<(u32, u32)> = section
+        .lines()
+        .filter_map(|l| {
+            let cell = l.strip_prefix("| ")?.split(" |").next()?;
+            let (lo, hi) = cell.split_once('–')?;
+            Some((lo.parse().ok()?, hi.parse().ok()?))
+        })
+        .collect();
+    assert!(
+        !ranges.is_empty(),
+        "no value-reference ranges in docs/model.md §8"
+    );
     for v in VARIABLES.iter() {
+        let r = v.value_reference;
         assert!(
-            readme.contains(&format!("| `{}` | {} |", v.name, v.value_reference)),
-            "README.md does not list {} (vr {})",
-            v.name,
-            v.value_reference
+            ranges.iter().any(|&(lo, hi)| (lo..=hi).contains(&r)),
+            "docs/model.md §8 has no range for {} (vr {r})",
+            v.name
+        );
+    }
+    for (lo, hi) in ranges {
+        assert!(
+            VARIABLES
+                .iter()
+                .any(|v| (lo..=hi).contains(&v.value_reference)),
+            "docs/model.md §8: no variable in {lo}–{hi}"
         );
     }
 }

@@ -1,6 +1,7 @@
 //! Builds the FMU cdylibs and packs `target/fmu/<id>.fmu` for FrictionWedge (the product),
 //! CarBody and TrackIrregularity (its vehicle-level companions): `modelDescription.xml`
-//! (generated from each Rust variable table, also written to `modelDescription/`),
+//! (generated from each Rust variable table, also written to `modelDescription/`; the
+//! variable tables of README.md are regenerated too),
 //! `binaries/linux64/<id>.so`, `documentation/index.html`, and `binaries/win64/<id>.dll` when
 //! the Windows target is installed.
 //!
@@ -11,9 +12,8 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
-use fmi2_slave::model_description;
 use fmi2_slave::variables::ModelInfo;
-use fmi2_slave::variables::{Causality, Kind};
+use fmi2_slave::{docs, model_description};
 
 /// One FMU to build.
 struct Fmu {
@@ -128,22 +128,14 @@ fn documentation(f: &Fmu) -> String {
     let info = f.info;
     let mut rows = String::new();
     for v in info.variables {
-        let (ty, start) = match v.kind {
-            Kind::Real(s) => ("Real", s.map(|x| format!("{x:?}")).unwrap_or_default()),
-            Kind::Integer(s) => ("Integer", s.map(|x| x.to_string()).unwrap_or_default()),
-            Kind::Boolean(s) => ("Boolean", s.map(|x| x.to_string()).unwrap_or_default()),
-        };
-        let causality = match v.causality {
-            Causality::Parameter => "parameter",
-            Causality::CalculatedParameter => "calculatedParameter",
-            Causality::Input => "input",
-            Causality::Output => "output",
-        };
         rows.push_str(&format!(
-            "<tr><td><code>{}</code></td><td>{}</td><td>{ty}</td><td>{causality}</td><td>{}</td><td>{start}</td><td>{}</td></tr>\n",
+            "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
             v.name,
             v.value_reference,
+            v.kind.type_name(),
+            v.causality.attribute(),
             v.unit.unwrap_or(""),
+            v.kind.start_text(),
             html_escape(v.description)
         ));
     }
@@ -275,6 +267,23 @@ fn build(f: &Fmu, skip_windows: bool) -> Result<PathBuf, String> {
     Ok(fmu)
 }
 
+/// Regenerates the variable table of each FMU in README.md (between its markers).
+fn update_readme() -> Result<(), String> {
+    let path = root().join("README.md");
+    let readme = fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let mut text = readme.clone();
+    for f in &FMUS {
+        let id = format!("variables:{}", f.info.model_identifier);
+        text = docs::splice(&text, &id, &docs::variable_table(f.info))
+            .map_err(|e| format!("README.md: {e}"))?;
+    }
+    if text != readme {
+        fs::write(&path, text).map_err(|e| e.to_string())?;
+        eprintln!("fmu-build: regenerated the variable tables of README.md");
+    }
+    Ok(())
+}
+
 fn run() -> Result<Vec<PathBuf>, String> {
     let (mut skip_windows, mut only) = (false, None);
     let mut args = std::env::args().skip(1);
@@ -303,6 +312,7 @@ fn run() -> Result<Vec<PathBuf>, String> {
                 .join(", ")
         ));
     }
+    update_readme()?;
     chosen.iter().map(|f| build(f, skip_windows)).collect()
 }
 

@@ -1,10 +1,11 @@
-//! The committed modelDescription files of the vehicle FMUs are generated from their
-//! variable declarations; they must not drift. Run `scripts/build-fmu` to regenerate them.
+//! The committed modelDescription files and README tables of the vehicle FMUs are generated
+//! from their variable declarations; they must not drift. Run `scripts/build-fmu` to
+//! regenerate them.
 
 use std::path::PathBuf;
 
-use fmi2_slave::model_description;
 use fmi2_slave::variables::ModelInfo;
+use fmi2_slave::{docs, model_description};
 use vehicle::car_body_fmu::CarBodyFmu;
 use vehicle::track_fmu::TrackFmu;
 
@@ -38,6 +39,26 @@ fn check(info: &ModelInfo, file: &str) {
             );
         }
     }
+}
+
+/// README.md's table of the variables of `info`, generated from the declarations.
+fn check_readme(info: &ModelInfo) {
+    let readme =
+        std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../README.md"))
+            .unwrap_or_default();
+    let id = format!("variables:{}", info.model_identifier);
+    let table = docs::variable_table(info);
+    assert!(
+        docs::splice(&readme, &id, &table).as_ref() == Ok(&readme),
+        "README.md's {} variable table differs from its declarations: run scripts/build-fmu",
+        info.model_identifier
+    );
+}
+
+#[test]
+fn readme_variable_tables_are_the_generated_ones() {
+    check_readme(&vehicle::car_body_fmu::INFO);
+    check_readme(&vehicle::track_fmu::INFO);
 }
 
 #[test]

@@ -1,11 +1,13 @@
-//! The variable table is the single source of truth: the committed modelDescription.xml, the
-//! README's variable list and the parameter defaults must agree with it.
+//! The variable declarations are the single source of truth: the committed
+//! modelDescription.xml, the README's variable table, docs/model.md's summary and the
+//! parameter defaults must agree with them.
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
-use fmi2_slave::model_description;
 use fmi2_slave::variables::{Causality, Kind, ModelInfo, Variable};
-use friction_wedge::fmu::{INFO, VARIABLES};
+use fmi2_slave::{docs, model_description};
+use fmi2_slave::{LogCategory, LogSink, SlaveModel};
+use friction_wedge::fmu::{vr, FrictionWedge, INFO, VARIABLES};
 use friction_wedge::model::Parameters;
 
 fn root() -> std::path::PathBuf {
@@ -19,7 +21,7 @@ fn committed_model_description_is_the_generated_one() {
     let generated = model_description::xml(&INFO);
     assert!(
         committed == generated,
-        "modelDescription/modelDescription.xml differs from the Rust variable table in src/fmu.rs: \
+        "modelDescription/modelDescription.xml differs from the variables of src/fmu/variables.rs: \
          run `cargo run --release -p fmu-build` and commit the result"
     );
 }
@@ -75,6 +77,40 @@ fn parameter_start_values_are_the_model_defaults() {
 }
 
 #[test]
+fn declarations_agree_with_a_new_model() {
+    fmi2_slave::variables::check_declarations::<FrictionWedge>().unwrap();
+}
+
+#[test]
+fn choices_are_refused_with_their_codes() {
+    let mut m = FrictionWedge::new();
+    m.set_integer(vr::solver_method, 5).unwrap();
+    assert_eq!(m.get_integer(vr::solver_method).unwrap(), 5);
+    let e = m.initialize(0.0, &Silent).unwrap_err();
+    assert_eq!(
+        e,
+        "solver_method = 5 is invalid: valid is 0 (exact) or 1 (paper RK4)"
+    );
+    let mut m = FrictionWedge::new();
+    m.set_integer(vr::contact_loss_action, 3).unwrap();
+    assert_eq!(
+        m.initialize(0.0, &Silent).unwrap_err(),
+        "contact_loss_action = 3 is invalid: valid is 0 (continue and warn), 1 (discard) or 2 \
+         (continue, log, return fmi2OK)"
+    );
+}
+
+/// A log sink that drops everything.
+struct Silent;
+
+impl LogSink for Silent {
+    fn enabled(&self, _: LogCategory) -> bool {
+        false
+    }
+    fn log(&self, _: LogCategory, _: &str) {}
+}
+
+#[test]
 fn the_contract_names_of_the_fmu_issue_exist() {
     for name in [
         "wedge_mass",
@@ -116,14 +152,52 @@ fn the_contract_names_of_the_fmu_issue_exist() {
 }
 
 #[test]
-fn readme_lists_every_variable() {
+fn readme_variable_table_is_the_generated_one() {
     let readme = std::fs::read_to_string(root().join("README.md")).unwrap_or_default();
+    let table = docs::variable_table(&INFO);
+    assert!(
+        docs::splice(&readme, "variables:FrictionWedge", &table).as_ref() == Ok(&readme),
+        "README.md's FrictionWedge variable table differs from src/fmu/variables.rs: run \
+         `cargo run --release -p fmu-build` and commit the result"
+    );
+}
+
+/// docs/model.md §8 summarizes the variables by value-reference range: every variable falls
+/// in a range, and every range holds a variable.
+#[test]
+fn model_doc_ranges_cover_the_variables() {
+    let doc = std::fs::read_to_string(root().join("docs/model.md")).unwrap_or_default();
+    let section = doc
+        .split("\n## 8. ")
+        .nth(1)
+        .and_then(|s| s.split("\n## ").next())
+        .expect("docs/model.md has a §8");
+    let ranges: Vec<(u32, u32)> = section
+        .lines()
+        .filter_map(|l| {
+            let cell = l.strip_prefix("| ")?.split(" |").next()?;
+            let (lo, hi) = cell.split_once('–')?;
+            Some((lo.parse().ok()?, hi.parse().ok()?))
+        })
+        .collect();
+    assert!(
+        !ranges.is_empty(),
+        "no value-reference ranges in docs/model.md §8"
+    );
     for v in VARIABLES.iter() {
+        let r = v.value_reference;
         assert!(
-            readme.contains(&format!("| `{}` | {} |", v.name, v.value_reference)),
-            "README.md does not list {} (vr {})",
-            v.name,
-            v.value_reference
+            ranges.iter().any(|&(lo, hi)| (lo..=hi).contains(&r)),
+            "docs/model.md §8 has no range for {} (vr {r})",
+            v.name
+        );
+    }
+    for (lo, hi) in ranges {
+        assert!(
+            VARIABLES
+                .iter()
+                .any(|v| (lo..=hi).contains(&v.value_reference)),
+            "docs/model.md §8: no variable in {lo}–{hi}"
         );
     }
 }

@@ -1,49 +1,184 @@
-//! Build-script helper for FMI 2.0 Co-Simulation cdylibs: hides every dynamic symbol but the
-//! 34 functions of the FMI 2.0 API (fmi-sys exports a stray `callback_log`). A linker version
-//! script on Linux; `--exclude-symbols` with MinGW (where rustc's own export list still wins).
+//! The one list of the 34 functions of the FMI 2.0 Co-Simulation API ([`fmi2_functions!`],
+//! which `fmi2_slave::export_fmi2!` exports), and a build-script helper for the cdylibs that
+//! hides every dynamic symbol but those (fmi-sys exports a stray `callback_log`). A linker
+//! version script on Linux; `--exclude-symbols` with MinGW (where rustc's own export list
+//! still wins).
 //! On Linux the library is also marked `-z nodelete`: `dlclose` never unmaps it, so instances
 //! outlive a host's unload and reload of the library.
 //!
 //! Call [`export_only_fmi2`] from the `build.rs` of the crate that builds the cdylib:
 //! `cargo:rustc-cdylib-link-arg` applies only to the package whose build script prints it.
 
-/// The FMI 2.0 Co-Simulation functions a slave exports.
-pub const FMI2_FUNCTIONS: [&str; 34] = [
-    "fmi2GetTypesPlatform",
-    "fmi2GetVersion",
-    "fmi2SetDebugLogging",
-    "fmi2Instantiate",
-    "fmi2FreeInstance",
-    "fmi2SetupExperiment",
-    "fmi2EnterInitializationMode",
-    "fmi2ExitInitializationMode",
-    "fmi2Terminate",
-    "fmi2Reset",
-    "fmi2GetReal",
-    "fmi2GetInteger",
-    "fmi2GetBoolean",
-    "fmi2GetString",
-    "fmi2SetReal",
-    "fmi2SetInteger",
-    "fmi2SetBoolean",
-    "fmi2SetString",
-    "fmi2GetFMUstate",
-    "fmi2SetFMUstate",
-    "fmi2FreeFMUstate",
-    "fmi2SerializedFMUstateSize",
-    "fmi2SerializeFMUstate",
-    "fmi2DeSerializeFMUstate",
-    "fmi2GetDirectionalDerivative",
-    "fmi2SetRealInputDerivatives",
-    "fmi2GetRealOutputDerivatives",
-    "fmi2DoStep",
-    "fmi2CancelStep",
-    "fmi2GetStatus",
-    "fmi2GetRealStatus",
-    "fmi2GetIntegerStatus",
-    "fmi2GetBooleanStatus",
-    "fmi2GetStringStatus",
-];
+/// The 34 functions of the FMI 2.0 Co-Simulation API, the one list of them: invokes
+/// `callback! { fn name(arg: Type, …) -> Return; … }` with each signature, the types named as
+/// in `fmi2Functions.h` (`fmi2Component`, `fmi2Real`, …, and `c_char`) and resolved where the
+/// callback expands. It gives [`FMI2_FUNCTIONS`] here and the `#[no_mangle]` exports of
+/// `fmi2_slave::export_fmi2!`.
+#[macro_export]
+macro_rules! fmi2_functions {
+    ($($callback:tt)+) => {
+        $($callback)+! {
+        fn fmi2GetTypesPlatform() -> *const c_char;
+        fn fmi2GetVersion() -> *const c_char;
+        fn fmi2Instantiate(
+            instanceName: fmi2String,
+            fmuType: fmi2Type,
+            fmuGUID: fmi2String,
+            fmuResourceLocation: fmi2String,
+            functions: *const fmi2CallbackFunctions,
+            visible: fmi2Boolean,
+            loggingOn: fmi2Boolean,
+        ) -> fmi2Component;
+        fn fmi2FreeInstance(c: fmi2Component);
+        fn fmi2SetDebugLogging(
+            c: fmi2Component,
+            loggingOn: fmi2Boolean,
+            nCategories: usize,
+            categories: *const fmi2String,
+        ) -> fmi2Status;
+        fn fmi2SetupExperiment(
+            c: fmi2Component,
+            toleranceDefined: fmi2Boolean,
+            tolerance: fmi2Real,
+            startTime: fmi2Real,
+            stopTimeDefined: fmi2Boolean,
+            stopTime: fmi2Real,
+        ) -> fmi2Status;
+        fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status;
+        fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status;
+        fn fmi2Terminate(c: fmi2Component) -> fmi2Status;
+        fn fmi2Reset(c: fmi2Component) -> fmi2Status;
+        fn fmi2GetString(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            nvr: usize,
+            value: *mut fmi2String,
+        ) -> fmi2Status;
+        fn fmi2SetString(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            nvr: usize,
+            value: *const fmi2String,
+        ) -> fmi2Status;
+        fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status;
+        fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status;
+        fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status;
+        fn fmi2SerializedFMUstateSize(
+            c: fmi2Component,
+            FMUstate: fmi2FMUstate,
+            size: *mut usize,
+        ) -> fmi2Status;
+        fn fmi2SerializeFMUstate(
+            c: fmi2Component,
+            FMUstate: fmi2FMUstate,
+            serializedState: *mut fmi2Byte,
+            size: usize,
+        ) -> fmi2Status;
+        fn fmi2DeSerializeFMUstate(
+            c: fmi2Component,
+            serializedState: *const fmi2Byte,
+            size: usize,
+            FMUstate: *mut fmi2FMUstate,
+        ) -> fmi2Status;
+        fn fmi2GetDirectionalDerivative(
+            c: fmi2Component,
+            vUnknown_ref: *const fmi2ValueReference,
+            nUnknown: usize,
+            vKnown_ref: *const fmi2ValueReference,
+            nKnown: usize,
+            dvKnown: *const fmi2Real,
+            dvUnknown: *mut fmi2Real,
+        ) -> fmi2Status;
+        fn fmi2SetRealInputDerivatives(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            nvr: usize,
+            order: *const fmi2Integer,
+            value: *const fmi2Real,
+        ) -> fmi2Status;
+        fn fmi2GetRealOutputDerivatives(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            nvr: usize,
+            order: *const fmi2Integer,
+            value: *mut fmi2Real,
+        ) -> fmi2Status;
+        fn fmi2DoStep(
+            c: fmi2Component,
+            currentCommunicationPoint: fmi2Real,
+            communicationStepSize: fmi2Real,
+            noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
+        ) -> fmi2Status;
+        fn fmi2CancelStep(c: fmi2Component) -> fmi2Status;
+        fn fmi2GetStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Status) -> fmi2Status;
+        fn fmi2GetRealStatus(
+            c: fmi2Component,
+            s: fmi2StatusKind,
+            value: *mut fmi2Real,
+        ) -> fmi2Status;
+        fn fmi2GetIntegerStatus(
+            c: fmi2Component,
+            s: fmi2StatusKind,
+            value: *mut fmi2Integer,
+        ) -> fmi2Status;
+        fn fmi2GetBooleanStatus(
+            c: fmi2Component,
+            s: fmi2StatusKind,
+            value: *mut fmi2Boolean,
+        ) -> fmi2Status;
+        fn fmi2GetStringStatus(
+            c: fmi2Component,
+            s: fmi2StatusKind,
+            value: *mut fmi2String,
+        ) -> fmi2Status;
+        fn fmi2GetReal(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            nvr: usize,
+            value: *mut fmi2Real,
+        ) -> fmi2Status;
+        fn fmi2GetInteger(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            nvr: usize,
+            value: *mut fmi2Integer,
+        ) -> fmi2Status;
+        fn fmi2GetBoolean(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            nvr: usize,
+            value: *mut fmi2Boolean,
+        ) -> fmi2Status;
+        fn fmi2SetReal(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            nvr: usize,
+            value: *const fmi2Real,
+        ) -> fmi2Status;
+        fn fmi2SetInteger(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            nvr: usize,
+            value: *const fmi2Integer,
+        ) -> fmi2Status;
+        fn fmi2SetBoolean(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            nvr: usize,
+            value: *const fmi2Boolean,
+        ) -> fmi2Status;
+        }
+    };
+}
+
+macro_rules! names {
+    ($(fn $name:ident($($arg:ident: $ty:ty),* $(,)?) $(-> $ret:ty)?;)*) => {
+        /// The FMI 2.0 Co-Simulation functions a slave exports ([`fmi2_functions!`]).
+        pub const FMI2_FUNCTIONS: &[&str] = &[$(stringify!($name)),*];
+    };
+}
+
+fmi2_functions!(names);
 
 /// The linker version script that exports [`FMI2_FUNCTIONS`] and nothing else.
 pub fn version_script() -> String {
@@ -81,6 +216,15 @@ pub fn export_only_fmi2() {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn the_34_functions_are_listed_once() {
+        assert_eq!(super::FMI2_FUNCTIONS.len(), 34);
+        let mut names = super::FMI2_FUNCTIONS.to_vec();
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), 34);
+    }
+
     #[test]
     fn script_lists_every_function_once() {
         let s = super::version_script();

@@ -1,6 +1,8 @@
-//! The 34 `extern "C"` functions of FMI 2.0 Co-Simulation. Each one checks its pointers,
-//! looks the instance up among the live ones (a freed or foreign pointer is refused, not
-//! dereferenced) and runs inside `catch_unwind`: a panic becomes fmi2Fatal plus a log message.
+//! The bodies of the 34 `extern "C"` functions of FMI 2.0 Co-Simulation, generic over the
+//! model (`fmi2_link::fmi2_functions!` lists them, `export_fmi2!` exports each under its
+//! name for one model). Each one checks its pointers, looks the instance up among the live
+//! ones (a freed or foreign pointer is refused, not dereferenced) and runs inside
+//! `catch_unwind`: a panic becomes fmi2Fatal plus a log message.
 #![allow(non_snake_case, clippy::missing_safety_doc)]
 
 use std::collections::BTreeSet;

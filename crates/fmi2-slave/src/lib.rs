@@ -133,342 +133,42 @@ macro_rules! generation_tool {
 #[doc(hidden)]
 pub use fmi_sys;
 
+#[doc(hidden)]
+pub use fmi2_link;
+
 /// Exports the 34 functions of the FMI 2.0 Co-Simulation C API for the model type `$model`
 /// (a [`SlaveModel`]). Invoke it exactly once per cdylib: the symbols are `#[no_mangle]`.
 /// Every function runs inside `catch_unwind` and checks its instance pointer against the
-/// live instances of the library.
+/// live instances of the library. The functions and their signatures are those of
+/// `fmi2_link::fmi2_functions!`, each calling the generic function of the same name in
+/// [`exports`].
 #[macro_export]
 macro_rules! export_fmi2 {
     ($model:ty) => {
-        #[no_mangle]
-        pub unsafe extern "C" fn fmi2GetTypesPlatform() -> *const ::std::ffi::c_char {
-            unsafe { $crate::exports::fmi2GetTypesPlatform::<$model>() }
+        #[doc(hidden)]
+        type __Fmi2Model = $model;
+
+        #[doc(hidden)]
+        #[allow(non_snake_case)]
+        mod __fmi2_exports {
+            use ::std::ffi::c_char;
+            use $crate::fmi_sys::fmi2::*;
+
+            $crate::fmi2_link::fmi2_functions!($crate::__fmi2_export_functions);
         }
-        #[no_mangle]
-        pub unsafe extern "C" fn fmi2GetVersion() -> *const ::std::ffi::c_char {
-            unsafe { $crate::exports::fmi2GetVersion::<$model>() }
-        }
-        #[no_mangle]
-        pub unsafe extern "C" fn fmi2Instantiate(
-            instanceName: $crate::fmi_sys::fmi2::fmi2String,
-            fmuType: $crate::fmi_sys::fmi2::fmi2Type,
-            fmuGUID: $crate::fmi_sys::fmi2::fmi2String,
-            _fmuResourceLocation: $crate::fmi_sys::fmi2::fmi2String,
-            functions: *const $crate::fmi_sys::fmi2::fmi2CallbackFunctions,
-            _visible: $crate::fmi_sys::fmi2::fmi2Boolean,
-            loggingOn: $crate::fmi_sys::fmi2::fmi2Boolean,
-        ) -> $crate::fmi_sys::fmi2::fmi2Component {
-            unsafe {
-                $crate::exports::fmi2Instantiate::<$model>(
-                    instanceName,
-                    fmuType,
-                    fmuGUID,
-                    _fmuResourceLocation,
-                    functions,
-                    _visible,
-                    loggingOn,
-                )
+    };
+}
+
+/// The `#[no_mangle]` wrappers of [`export_fmi2!`], one per signature.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi2_export_functions {
+    ($(fn $name:ident($($arg:ident: $ty:ty),* $(,)?) $(-> $ret:ty)?;)*) => {
+        $(
+            #[no_mangle]
+            pub unsafe extern "C" fn $name($($arg: $ty),*) $(-> $ret)? {
+                unsafe { $crate::exports::$name::<super::__Fmi2Model>($($arg),*) }
             }
-        }
-        #[no_mangle]
-        pub unsafe extern "C" fn fmi2FreeInstance(c: $crate::fmi_sys::fmi2::fmi2Component) {
-            unsafe { $crate::exports::fmi2FreeInstance::<$model>(c) }
-        }
-        #[no_mangle]
-        pub unsafe extern "C" fn fmi2SetDebugLogging(
-            c: $crate::fmi_sys::fmi2::fmi2Component,
-            loggingOn: $crate::fmi_sys::fmi2::fmi2Boolean,
-            nCategories: usize,
-            categories: *const $crate::fmi_sys::fmi2::fmi2String,
-        ) -> $crate::fmi_sys::fmi2::fmi2Status {
-            unsafe {
-                $crate::exports::fmi2SetDebugLogging::<$model>(
-                    c,
-                    loggingOn,
-                    nCategories,
-                    categories,
-                )
-            }
-        }
-        #[no_mangle]
-        pub unsafe extern "C" fn fmi2SetupExperiment(
-            c: $crate::fmi_sys::fmi2::fmi2Component,
-            _toleranceDefined: $crate::fmi_sys::fmi2::fmi2Boolean,
-            _tolerance: $crate::fmi_sys::fmi2::fmi2Real,
-            startTime: $crate::fmi_sys::fmi2::fmi2Real,
-            stopTimeDefined: $crate::fmi_sys::fmi2::fmi2Boolean,
-            stopTime: $crate::fmi_sys::fmi2::fmi2Real,
-        ) -> $crate::fmi_sys::fmi2::fmi2Status {
-            unsafe {
-                $crate::exports::fmi2SetupExperiment::<$model>(
-                    c,
-                    _toleranceDefined,
-                    _tolerance,
-                    startTime,
-                    stopTimeDefined,
-                    stopTime,
-                )
-            }
-        }
-        #[no_mangle]
-        pub unsafe extern "C" fn fmi2EnterInitializationMode(
-            c: $crate::fmi_sys::fmi2::fmi2Component,
-        ) -> $crate::fmi_sys::fmi2::fmi2Status {
-            unsafe { $crate::exports::fmi2EnterInitializationMode::<$model>(c) }
-        }
-        #[no_mangle]
-        pub unsafe extern "C" fn fmi2ExitInitializationMode(
-            c: $crate::fmi_sys::fmi2::fmi2Component,
-        ) -> $crate::fmi_sys::fmi2::fmi2Status {
-            unsafe { $crate::exports::fmi2ExitInitializationMode::<$model>(c) }
-        }
-        #[no_mangle]
-        pub unsafe extern "C" fn fmi2Terminate(
-            c: $crate::fmi_sys::fmi2::fmi2Component,
-        ) -> $crate::fmi_sys::fmi2::fmi2Status {
-            unsafe { $crate::exports::fmi2Terminate::<$model>(c) }
-        }
-        #[no_mangle]
-        pub unsafe extern "C" fn fmi2Reset(
-            c: $crate::fmi_sys::fmi2::fmi2Component,
-        ) -> $crate::fmi_sys::fmi2::fmi2Status {
-            unsafe { $crate::exports::fmi2Reset::<$model>(c) }
-        }
-        #[no_mangle]
-        pub unsafe extern "C" fn fmi2GetString(
-            c: $crate::fmi_sys::fmi2::fmi2Component,
-            vr: *const $crate::fmi_sys::fmi2::fmi2ValueReference,
-            nvr: usize,
-            value: *mut $crate::fmi_sys::fmi2::fmi2String,
-        ) -> $crate::fmi_sys::fmi2::fmi2Status {
-            unsafe { $crate::exports::fmi2GetString::<$model>(c, vr, nvr, value) }
-        }
-        #[no_mangle]
-        pub unsafe extern "C" fn fmi2SetString(
-            c: $crate::fmi_sys::fmi2::fmi2Component,
-            vr: *const $crate::fmi_sys::fmi2::fmi2ValueReference,
-            nvr: usize,
-            value: *const $crate::fmi_sys::fmi2::fmi2String,
-        ) -> $crate::fmi_sys::fmi2::fmi2Status {
-            unsafe { $crate::exports::fmi2SetString::<$model>(c, vr, nvr, value) }
-        }
-        #[no_mangle]
-        pub unsafe extern "C" fn fmi2GetFMUstate(
-            c: $crate::fmi_sys::fmi2::fmi2Component,
-            FMUstate: *mut $crate::fmi_sys::fmi2::fmi2FMUstate,
-        ) -> $crate::fmi_sys::fmi2::fmi2Status {
-            unsafe { $crate::exports::fmi2GetFMUstate::<$model>(c, FMUstate) }
-        }
-        #[no_mangle]
-        pub unsafe extern "C" fn fmi2SetFMUstate(
-            c: $crate::fmi_sys::fmi2::fmi2Component,
-            FMUstate: $crate::fmi_sys::fmi2::fmi2FMUstate,
-        ) -> $crate::fmi_sys::fmi2::fmi2Status {
-            unsafe { $crate::exports::fmi2SetFMUstate::<$model>(c, FMUstate) }
-        }
-        #[no_mangle]
-        pub unsafe extern "C" fn fmi2FreeFMUstate(
-            c: $crate::fmi_sys::fmi2::fmi2Component,
-            FMUstate: *mut $crate::fmi_sys::fmi2::fmi2FMUstate,
-        ) -> $crate::fmi_sys::fmi2::fmi2Status {
-            unsafe { $crate::exports::fmi2FreeFMUstate::<$model>(c, FMUstate) }
-        }
-        #[no_mangle]
-        pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
-            c: $crate::fmi_sys::fmi2::fmi2Component,
-            FMUstate: $crate::fmi_sys::fmi2::fmi2FMUstate,
-            size: *mut usize,
-        ) -> $crate::fmi_sys::fmi2::fmi2Status {
-            unsafe { $crate::exports::fmi2SerializedFMUstateSize::<$model>(c, FMUstate, size) }
-        }
-        #[no_mangle]
-        pub unsafe extern "C" fn fmi2SerializeFMUstate(
-            c: $crate::fmi_sys::fmi2::fmi2Component,
-            FMUstate: $crate::fmi_sys::fmi2::fmi2FMUstate,
-            serializedState: *mut $crate::fmi_sys::fmi2::fmi2Byte,
-            size: usize,
-        ) -> $crate::fmi_sys::fmi2::fmi2Status {
-            unsafe {
-                $crate::exports::fmi2SerializeFMUstate::<$model>(c, FMUstate, serializedState, size)
-            }
-        }
-        #[no_mangle]
-        pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
-            c: $crate::fmi_sys::fmi2::fmi2Component,
-            serializedState: *const $crate::fmi_sys::fmi2::fmi2Byte,
-            size: usize,
-            FMUstate: *mut $crate::fmi_sys::fmi2::fmi2FMUstate,
-        ) -> $crate::fmi_sys::fmi2::fmi2Status {
-            unsafe {
-                $crate::exports::fmi2DeSerializeFMUstate::<$model>(
-                    c,
-                    serializedState,
-                    size,
-                    FMUstate,
-                )
-            }
-        }
-        #[no_mangle]
-        pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
-            c: $crate::fmi_sys::fmi2::fmi2Component,
-            _vUnknown_ref: *const $crate::fmi_sys::fmi2::fmi2ValueReference,
-            _nUnknown: usize,
-            _vKnown_ref: *const $crate::fmi_sys::fmi2::fmi2ValueReference,
-            _nKnown: usize,
-            _dvKnown: *const $crate::fmi_sys::fmi2::fmi2Real,
-            _dvUnknown: *mut $crate::fmi_sys::fmi2::fmi2Real,
-        ) -> $crate::fmi_sys::fmi2::fmi2Status {
-            unsafe {
-                $crate::exports::fmi2GetDirectionalDerivative::<$model>(
-                    c,
-                    _vUnknown_ref,
-                    _nUnknown,
-                    _vKnown_ref,
-                    _nKnown,
-                    _dvKnown,
-                    _dvUnknown,
-                )
-            }
-        }
-        #[no_mangle]
-        pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
-            c: $crate::fmi_sys::fmi2::fmi2Component,
-            vr: *const $crate::fmi_sys::fmi2::fmi2ValueReference,
-            nvr: usize,
-            order: *const $crate::fmi_sys::fmi2::fmi2Integer,
-            value: *const $crate::fmi_sys::fmi2::fmi2Real,
-        ) -> $crate::fmi_sys::fmi2::fmi2Status {
-            unsafe {
-                $crate::exports::fmi2SetRealInputDerivatives::<$model>(c, vr, nvr, order, value)
-            }
-        }
-        #[no_mangle]
-        pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
-            c: $crate::fmi_sys::fmi2::fmi2Component,
-            vr: *const $crate::fmi_sys::fmi2::fmi2ValueReference,
-            nvr: usize,
-            order: *const $crate::fmi_sys::fmi2::fmi2Integer,
-            value: *mut $crate::fmi_sys::fmi2::fmi2Real,
-        ) -> $crate::fmi_sys::fmi2::fmi2Status {
-            unsafe {
-                $crate::exports::fmi2GetRealOutputDerivatives::<$model>(c, vr, nvr, order, value)
-            }
-        }
-        #[no_mangle]
-        pub unsafe extern "C" fn fmi2DoStep(
-            c: $crate::fmi_sys::fmi2::fmi2Component,
-            currentCommunicationPoint: $crate::fmi_sys::fmi2::fmi2Real,
-            communicationStepSize: $crate::fmi_sys::fmi2::fmi2Real,
-            _noSetFMUStatePriorToCurrentPoint: $crate::fmi_sys::fmi2::fmi2Boolean,
-        ) -> $crate::fmi_sys::fmi2::fmi2Status {
-            unsafe {
-                $crate::exports::fmi2DoStep::<$model>(
-                    c,
-                    currentCommunicationPoint,
-                    communicationStepSize,
-                    _noSetFMUStatePriorToCurrentPoint,
-                )
-            }
-        }
-        #[no_mangle]
-        pub unsafe extern "C" fn fmi2CancelStep(
-            c: $crate::fmi_sys::fmi2::fmi2Component,
-        ) -> $crate::fmi_sys::fmi2::fmi2Status {
-            unsafe { $crate::exports::fmi2CancelStep::<$model>(c) }
-        }
-        #[no_mangle]
-        pub unsafe extern "C" fn fmi2GetStatus(
-            c: $crate::fmi_sys::fmi2::fmi2Component,
-            s: $crate::fmi_sys::fmi2::fmi2StatusKind,
-            value: *mut $crate::fmi_sys::fmi2::fmi2Status,
-        ) -> $crate::fmi_sys::fmi2::fmi2Status {
-            unsafe { $crate::exports::fmi2GetStatus::<$model>(c, s, value) }
-        }
-        #[no_mangle]
-        pub unsafe extern "C" fn fmi2GetRealStatus(
-            c: $crate::fmi_sys::fmi2::fmi2Component,
-            s: $crate::fmi_sys::fmi2::fmi2StatusKind,
-            value: *mut $crate::fmi_sys::fmi2::fmi2Real,
-        ) -> $crate::fmi_sys::fmi2::fmi2Status {
-            unsafe { $crate::exports::fmi2GetRealStatus::<$model>(c, s, value) }
-        }
-        #[no_mangle]
-        pub unsafe extern "C" fn fmi2GetIntegerStatus(
-            c: $crate::fmi_sys::fmi2::fmi2Component,
-            _s: $crate::fmi_sys::fmi2::fmi2StatusKind,
-            _value: *mut $crate::fmi_sys::fmi2::fmi2Integer,
-        ) -> $crate::fmi_sys::fmi2::fmi2Status {
-            unsafe { $crate::exports::fmi2GetIntegerStatus::<$model>(c, _s, _value) }
-        }
-        #[no_mangle]
-        pub unsafe extern "C" fn fmi2GetBooleanStatus(
-            c: $crate::fmi_sys::fmi2::fmi2Component,
-            s: $crate::fmi_sys::fmi2::fmi2StatusKind,
-            value: *mut $crate::fmi_sys::fmi2::fmi2Boolean,
-        ) -> $crate::fmi_sys::fmi2::fmi2Status {
-            unsafe { $crate::exports::fmi2GetBooleanStatus::<$model>(c, s, value) }
-        }
-        #[no_mangle]
-        pub unsafe extern "C" fn fmi2GetStringStatus(
-            c: $crate::fmi_sys::fmi2::fmi2Component,
-            _s: $crate::fmi_sys::fmi2::fmi2StatusKind,
-            _value: *mut $crate::fmi_sys::fmi2::fmi2String,
-        ) -> $crate::fmi_sys::fmi2::fmi2Status {
-            unsafe { $crate::exports::fmi2GetStringStatus::<$model>(c, _s, _value) }
-        }
-        #[no_mangle]
-        pub unsafe extern "C" fn fmi2GetReal(
-            c: $crate::fmi_sys::fmi2::fmi2Component,
-            vr: *const $crate::fmi_sys::fmi2::fmi2ValueReference,
-            nvr: usize,
-            value: *mut $crate::fmi_sys::fmi2::fmi2Real,
-        ) -> $crate::fmi_sys::fmi2::fmi2Status {
-            unsafe { $crate::exports::fmi2GetReal::<$model>(c, vr, nvr, value) }
-        }
-        #[no_mangle]
-        pub unsafe extern "C" fn fmi2GetInteger(
-            c: $crate::fmi_sys::fmi2::fmi2Component,
-            vr: *const $crate::fmi_sys::fmi2::fmi2ValueReference,
-            nvr: usize,
-            value: *mut $crate::fmi_sys::fmi2::fmi2Integer,
-        ) -> $crate::fmi_sys::fmi2::fmi2Status {
-            unsafe { $crate::exports::fmi2GetInteger::<$model>(c, vr, nvr, value) }
-        }
-        #[no_mangle]
-        pub unsafe extern "C" fn fmi2GetBoolean(
-            c: $crate::fmi_sys::fmi2::fmi2Component,
-            vr: *const $crate::fmi_sys::fmi2::fmi2ValueReference,
-            nvr: usize,
-            value: *mut $crate::fmi_sys::fmi2::fmi2Boolean,
-        ) -> $crate::fmi_sys::fmi2::fmi2Status {
-            unsafe { $crate::exports::fmi2GetBoolean::<$model>(c, vr, nvr, value) }
-        }
-        #[no_mangle]
-        pub unsafe extern "C" fn fmi2SetReal(
-            c: $crate::fmi_sys::fmi2::fmi2Component,
-            vr: *const $crate::fmi_sys::fmi2::fmi2ValueReference,
-            nvr: usize,
-            value: *const $crate::fmi_sys::fmi2::fmi2Real,
-        ) -> $crate::fmi_sys::fmi2::fmi2Status {
-            unsafe { $crate::exports::fmi2SetReal::<$model>(c, vr, nvr, value) }
-        }
-        #[no_mangle]
-        pub unsafe extern "C" fn fmi2SetInteger(
-            c: $crate::fmi_sys::fmi2::fmi2Component,
-            vr: *const $crate::fmi_sys::fmi2::fmi2ValueReference,
-            nvr: usize,
-            value: *const $crate::fmi_sys::fmi2::fmi2Integer,
-        ) -> $crate::fmi_sys::fmi2::fmi2Status {
-            unsafe { $crate::exports::fmi2SetInteger::<$model>(c, vr, nvr, value) }
-        }
-        #[no_mangle]
-        pub unsafe extern "C" fn fmi2SetBoolean(
-            c: $crate::fmi_sys::fmi2::fmi2Component,
-            vr: *const $crate::fmi_sys::fmi2::fmi2ValueReference,
-            nvr: usize,
-            value: *const $crate::fmi_sys::fmi2::fmi2Boolean,
-        ) -> $crate::fmi_sys::fmi2::fmi2Status {
-            unsafe { $crate::exports::fmi2SetBoolean::<$model>(c, vr, nvr, value) }
-        }
+        )*
     };
 }

@@ -354,33 +354,7 @@ impl SlaveModel for FrictionWedge {
         }
     }
 
-    fn get_real(&self, r: u32) -> Result<f64, String> {
-        self.read_real(r)
-    }
-
-    fn get_integer(&self, r: u32) -> Result<i32, String> {
-        self.read_integer(r)
-    }
-
-    fn get_boolean(&self, r: u32) -> Result<bool, String> {
-        self.read_boolean(r)
-    }
-
-    fn set_real(&mut self, r: u32, v: f64) -> Result<(), String> {
-        self.write_real(r, v)
-    }
-
-    fn set_integer(&mut self, r: u32, v: i32) -> Result<(), String> {
-        self.write_integer(r, v)
-    }
-
-    fn set_boolean(&mut self, r: u32, v: bool) -> Result<(), String> {
-        self.write_boolean(r, v)
-    }
-
-    fn set_real_input_derivative(&mut self, r: u32, order: i32, v: f64) -> Result<(), String> {
-        self.write_real_input_derivative(r, order, v)
-    }
+    fmi2_slave::variable_methods!();
 
     fn real_output_derivative(&self, r: u32, order: i32) -> Result<f64, String> {
         let sim = self.settled().ok_or("the simulation is not initialized")?;

@@ -204,6 +204,41 @@ macro_rules! variables {
     };
 }
 
+/// Inside `impl SlaveModel for M`: the seven value-reference methods of
+/// [`SlaveModel`](crate::SlaveModel) (get, set and input derivatives) as the dispatch that
+/// [`variables!`] generated on `M`.
+#[macro_export]
+macro_rules! variable_methods {
+    () => {
+        fn get_real(&self, r: u32) -> ::std::result::Result<f64, String> {
+            self.read_real(r)
+        }
+        fn get_integer(&self, r: u32) -> ::std::result::Result<i32, String> {
+            self.read_integer(r)
+        }
+        fn get_boolean(&self, r: u32) -> ::std::result::Result<bool, String> {
+            self.read_boolean(r)
+        }
+        fn set_real(&mut self, r: u32, v: f64) -> ::std::result::Result<(), String> {
+            self.write_real(r, v)
+        }
+        fn set_integer(&mut self, r: u32, v: i32) -> ::std::result::Result<(), String> {
+            self.write_integer(r, v)
+        }
+        fn set_boolean(&mut self, r: u32, v: bool) -> ::std::result::Result<(), String> {
+            self.write_boolean(r, v)
+        }
+        fn set_real_input_derivative(
+            &mut self,
+            r: u32,
+            order: i32,
+            v: f64,
+        ) -> ::std::result::Result<(), String> {
+            self.write_real_input_derivative(r, order, v)
+        }
+    };
+}
+
 #[doc(hidden)]
 #[macro_export]
 macro_rules! __variable_start {

@@ -69,7 +69,7 @@ MUTANTS = [
            "        if self.state == self.state {\n            return Ok(());",
            reason="no input within the limits makes an output non-finite at once: the check is "
                   "the last line of defence behind the input bounds"),
-    Mutant("null-logger-accepted", "crates/fmi2-slave/src/exports.rs",
+    Mutant("null-logger-accepted", "crates/fmi2-slave/src/exports/lifecycle.rs",
            "        if logger_fn.is_none() {\n            return std::ptr::null_mut();",
            "        if logger_fn.is_none() && false {\n            return std::ptr::null_mut();"),
     Mutant("crc-ignored", "crates/fmi2-slave/src/state_blob.rs",

@@ -38,9 +38,9 @@ class Mutant:
 
 
 MUTANTS = [
-    Mutant("rollback-after-refused-step", "src/fmu/mod.rs",
-           "        let mut next = self.clone();\n        let outcome = next.step_through(h, log)?;",
-           "        let outcome = self.step_through(h, log)?;\n        let mut next = self.clone();"),
+    Mutant("rollback-after-refused-step", "crates/fmi2-slave/src/lib.rs",
+           "    let mut next = model.clone();\n    let outcome = step(&mut next)?;",
+           "    let outcome = step(model)?;\n    let mut next = model.clone();"),
     Mutant("tie-break-at-contact-loss", "src/solver/simulator/stick.rs",
            "if up[0].abs() >= down[0].abs() {", "if up[0].abs() < down[0].abs() {", "rust"),
     Mutant("warnings-dropped-with-event-logging", "crates/fmi2-slave/src/logging.rs",

@@ -451,12 +451,7 @@ impl SlaveModel for FrictionWedge {
         }
         // Off the grid path a step may fail anywhere: it runs on a copy that replaces the
         // model only when it succeeds.
-        let mut next = self.clone();
-        let outcome = next.step_through(h, log)?;
-        next.check_outputs()
-            .map_err(|e| format!("the step is refused: {e}"))?;
-        *self = next;
-        Ok(outcome)
+        fmi2_slave::transactional_step(self, |next| next.step_through(h, log))
     }
 
     fn check_outputs(&self) -> Result<(), String> {

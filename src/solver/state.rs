@@ -197,6 +197,7 @@ impl SolverState {
     /// inputs; the property test `tests/output_bounds.rs` checks it over the whole ranges).
     #[inline]
     pub fn check_bounded(&self) -> Result<(), ModelError> {
+        // The span from the inputs' reference time, scaled so that its bound is MAX_STATE too.
         let span =
             (self.time - self.inputs.reference_time) * (limits::MAX_STATE / limits::MAX_INPUT_SPAN);
         let values = [

@@ -48,35 +48,14 @@ pub trait Field<T> {
     fn write(&mut self, value: T);
 }
 
-impl Field<f64> for f64 {
+/// A plain value (`f64`, `i32`, `bool`) is its own field.
+impl<T: Copy> Field<T> for T {
     #[inline(always)]
-    fn read(&self) -> f64 {
+    fn read(&self) -> T {
         *self
     }
     #[inline(always)]
-    fn write(&mut self, value: f64) {
-        *self = value;
-    }
-}
-
-impl Field<i32> for i32 {
-    #[inline(always)]
-    fn read(&self) -> i32 {
-        *self
-    }
-    #[inline(always)]
-    fn write(&mut self, value: i32) {
-        *self = value;
-    }
-}
-
-impl Field<bool> for bool {
-    #[inline(always)]
-    fn read(&self) -> bool {
-        *self
-    }
-    #[inline(always)]
-    fn write(&mut self, value: bool) {
+    fn write(&mut self, value: T) {
         *self = value;
     }
 }

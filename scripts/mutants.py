@@ -38,9 +38,9 @@ class Mutant:
 
 
 MUTANTS = [
-    Mutant("rollback-after-refused-step", "crates/fmi2-slave/src/lib.rs",
-           "    let mut next = model.clone();\n    let outcome = step(&mut next)?;",
-           "    let outcome = step(model)?;\n    let mut next = model.clone();"),
+    Mutant("rollback-after-refused-step", "crates/fmi-core/src/model.rs",
+           "    let mut next = model.clone();\n    let report = step(&mut next)?;",
+           "    let report = step(model)?;\n    let mut next = model.clone();"),
     Mutant("tie-break-at-contact-loss", "src/solver/simulator/stick.rs",
            "if up[0].abs() >= down[0].abs() {", "if up[0].abs() < down[0].abs() {", "rust"),
     Mutant("warnings-dropped-with-event-logging", "crates/fmi2-slave/src/logging.rs",
@@ -72,7 +72,7 @@ MUTANTS = [
     Mutant("null-logger-accepted", "crates/fmi2-slave/src/exports/lifecycle.rs",
            "        if logger_fn.is_none() {\n            return std::ptr::null_mut();",
            "        if logger_fn.is_none() && false {\n            return std::ptr::null_mut();"),
-    Mutant("crc-ignored", "crates/fmi2-slave/src/state_blob.rs",
+    Mutant("crc-ignored", "crates/fmi-core/src/state_blob.rs",
            "if crc32fast::hash(body) != crc {", "if crc32fast::hash(body) == crc && false {"),
     Mutant("period-counted-twice", "src/solver/simulator/advance.rs",
            "self.state.completed_periods += 1;", "self.state.completed_periods += 2;"),

@@ -4,9 +4,9 @@
 
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
-use fmi2_slave::variables::{Causality, Kind, ModelInfo, Variable};
 use fmi2_slave::{docs, model_description};
-use fmi2_slave::{LogCategory, LogSink, SlaveModel};
+use fmi_core::variables::{Causality, Kind, ModelInfo, Variable};
+use fmi_core::{Experiment, Interface, LogCategory, LogSink, Model};
 use friction_wedge::fmu::{vr, FrictionWedge, INFO, VARIABLES};
 use friction_wedge::model::Parameters;
 
@@ -68,7 +68,7 @@ fn parameter_start_values_are_the_model_defaults() {
         let v = INFO
             .by_name(name)
             .unwrap_or_else(|| panic!("{name} missing"));
-        assert_eq!(v.kind, Kind::Real(Some(value)), "{name}");
+        assert_eq!(v.kind, Kind::Float64(Some(value)), "{name}");
         assert_eq!(v.causality, Causality::Parameter, "{name}");
     }
     // Table 1 in degrees.
@@ -78,23 +78,26 @@ fn parameter_start_values_are_the_model_defaults() {
 
 #[test]
 fn declarations_agree_with_a_new_model() {
-    fmi2_slave::variables::check_declarations::<FrictionWedge>().unwrap();
+    fmi_core::variables::check_declarations::<FrictionWedge>().unwrap();
 }
 
 #[test]
 fn choices_are_refused_with_their_codes() {
-    let mut m = FrictionWedge::new();
-    m.set_integer(vr::solver_method, 5).unwrap();
-    assert_eq!(m.get_integer(vr::solver_method).unwrap(), 5);
-    let e = m.initialize(0.0, &Silent).unwrap_err();
+    let mut m = FrictionWedge::new(Interface::CoSimulation);
+    m.set_int32(vr::solver_method, 5).unwrap();
+    assert_eq!(m.get_int32(vr::solver_method).unwrap(), 5);
+    let e = m
+        .initialize(&Experiment::starting_at(0.0), &Silent)
+        .unwrap_err();
     assert_eq!(
         e,
         "solver_method = 5 is invalid: valid is 0 (exact) or 1 (paper RK4)"
     );
-    let mut m = FrictionWedge::new();
-    m.set_integer(vr::contact_loss_action, 3).unwrap();
+    let mut m = FrictionWedge::new(Interface::CoSimulation);
+    m.set_int32(vr::contact_loss_action, 3).unwrap();
     assert_eq!(
-        m.initialize(0.0, &Silent).unwrap_err(),
+        m.initialize(&Experiment::starting_at(0.0), &Silent)
+            .unwrap_err(),
         "contact_loss_action = 3 is invalid: valid is 0 (continue and warn), 1 (discard) or 2 \
          (continue, log, return fmi2OK)"
     );
@@ -241,7 +244,7 @@ fn guid_changes_with_the_version_and_with_the_variable_table() {
         }),
         ("a changed start value", &|vars| {
             let v = vars.iter_mut().find(|v| v.name == "wedge_mass").unwrap();
-            v.kind = Kind::Real(Some(0.18));
+            v.kind = Kind::Float64(Some(0.18));
         }),
         ("a removed variable", &|vars| {
             vars.pop();
@@ -254,4 +257,43 @@ fn guid_changes_with_the_version_and_with_the_variable_table() {
             "GUID unchanged after {what}"
         );
     }
+}
+
+/// The `[dependencies]` section of a manifest, as `name = …` lines.
+fn dependencies(manifest: &str) -> Vec<String> {
+    let text = std::fs::read_to_string(root().join(manifest)).unwrap();
+    let mut in_deps = false;
+    let mut names = Vec::new();
+    for line in text.lines().map(str::trim) {
+        if line.starts_with('[') {
+            in_deps = line == "[dependencies]";
+        } else if in_deps && !line.starts_with('#') {
+            if let Some((name, _)) = line.split_once('=') {
+                names.push(name.trim().to_string());
+            }
+        }
+    }
+    names
+}
+
+#[test]
+fn the_models_and_their_contract_know_no_fmi_version() {
+    // The physics crates build on fmi_core; only the front ends and the cdylibs name an FMI
+    // version (fmi-sys, fmi2_slave, fmi2_link).
+    let version_bound = ["fmi-sys", "fmi_sys", "fmi2_slave", "fmi2_link", "fmi"];
+    for manifest in [
+        "Cargo.toml",
+        "crates/vehicle/Cargo.toml",
+        "crates/fmi-core/Cargo.toml",
+    ] {
+        let deps = dependencies(manifest);
+        assert!(!deps.is_empty(), "{manifest}: no [dependencies] found");
+        for d in &deps {
+            assert!(
+                !version_bound.contains(&d.as_str()),
+                "{manifest} depends on {d}, which is bound to an FMI version"
+            );
+        }
+    }
+    assert!(dependencies("crates/fmi2-slave/Cargo.toml").contains(&"fmi_core".to_string()));
 }

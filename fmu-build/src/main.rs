@@ -12,8 +12,8 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
-use fmi2_slave::variables::ModelInfo;
 use fmi2_slave::{docs, model_description};
+use fmi_core::variables::ModelInfo;
 
 /// One FMU to build.
 struct Fmu {
@@ -132,7 +132,7 @@ fn documentation(f: &Fmu) -> String {
             "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
             v.name,
             v.value_reference,
-            v.kind.type_name(),
+            model_description::type_element(v.kind.base()),
             v.causality.attribute(),
             v.unit.unwrap_or(""),
             v.kind.start_text(),

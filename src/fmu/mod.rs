@@ -13,9 +13,11 @@ use serde::{Deserialize, Serialize};
 use crate::model::limits;
 use crate::model::{Coefficients, HarmonicBalance, Parameters};
 use crate::solver::{Advance, Event, Mode, Outputs, Simulator, SolverState};
-use fmi2_slave::checks::{restore_model_state, save_model_state};
-use fmi2_slave::variables::{BaseType, Causality, InputRules, ModelInfo};
-use fmi2_slave::{Log, LogCategory, SlaveModel, StepOutcome};
+use fmi_core::checks::{restore_model_state, save_model_state};
+use fmi_core::variables::{BaseType, Causality, InputRules, ModelInfo};
+use fmi_core::{
+    CoSimulation, Experiment, Interface, Log, LogCategory, Model, StepEnd, StepReport, StepStop,
+};
 use settings::Settings;
 pub use variables::{var, vr, ContactLossAction, INFO, VARIABLES};
 
@@ -233,7 +235,7 @@ impl FrictionWedge {
 
     /// A step through events, searches and contact losses (`self` is a copy the caller
     /// drops when this fails).
-    fn step_through(&mut self, h: f64, log: Log) -> Result<StepOutcome, String> {
+    fn step_through(&mut self, h: f64, log: Log) -> Result<StepReport, String> {
         let action = self.settings.contact_loss_action();
         let discard = action == ContactLossAction::Discard;
         let quiet = action == ContactLossAction::Notice;
@@ -268,11 +270,12 @@ impl FrictionWedge {
                         LogCategory::Warning,
                         &format!(
                             "t = {time:.15} s: a normal force turned negative, the bilateral contact \
-                             model is invalid (contact_loss_action = 1: fmi2Discard)"
+                             model is invalid (contact_loss_action = 1: the step ends at this time)"
                         ),
                     );
-                    return Ok(StepOutcome::Discarded {
-                        last_successful_time: time,
+                    return Ok(StepReport {
+                        end: StepEnd::Terminate { time },
+                        warning: true,
                     });
                 }
                 Ok(Advance::ContactLost { time }) => {
@@ -305,10 +308,9 @@ impl FrictionWedge {
             self.contact_loss_episode = false;
         }
         self.update_steady_inputs();
-        Ok(if warned {
-            StepOutcome::CompletedWithWarning
-        } else {
-            StepOutcome::Completed
+        Ok(StepReport {
+            end: StepEnd::Reached,
+            warning: warned,
         })
     }
 }
@@ -337,12 +339,12 @@ fn describe(e: &Event) -> String {
     )
 }
 
-impl SlaveModel for FrictionWedge {
+impl Model for FrictionWedge {
     fn info() -> &'static ModelInfo {
         &INFO
     }
 
-    fn new() -> Self {
+    fn new(_interface: Interface) -> Self {
         Self {
             settings: Settings::default(),
             sim: None,
@@ -354,9 +356,84 @@ impl SlaveModel for FrictionWedge {
         }
     }
 
-    fmi2_slave::variable_methods!();
+    fmi_core::variable_methods!();
 
-    fn real_output_derivative(&self, r: u32, order: i32) -> Result<f64, String> {
+    fn initialize(&mut self, experiment: &Experiment, log: Log) -> Result<(), String> {
+        let mut sim = self.simulator()?;
+        sim.start_at(experiment.start_time).map_err(|e| e.message)?;
+        self.harmonic_balance = harmonic_balance(&sim);
+        self.outputs = OnceCell::new();
+        if sim.outputs().contact_lost {
+            log.log(
+                if self.settings.contact_loss_action() == ContactLossAction::Notice {
+                    LogCategory::Notice
+                } else {
+                    LogCategory::Warning
+                },
+                "contact lost at the start: a normal force is negative, the bilateral model is invalid",
+            );
+            self.contact_loss_episode = true;
+        }
+        self.sim = Some(sim);
+        self.update_steady_inputs();
+        Ok(())
+    }
+
+    fn time(&self) -> f64 {
+        self.sim.as_ref().map_or(0.0, |s| s.state().time)
+    }
+
+    fn check_outputs(&self) -> Result<(), String> {
+        // Every output is finite while the state is bounded (`SolverState::check_bounded`).
+        match &self.sim {
+            Some(sim) => sim.state().check_bounded().map_err(|e| e.message),
+            None => Ok(()),
+        }
+    }
+
+    fn save(&self) -> Vec<u8> {
+        let saved = SavedModel {
+            settings: self.settings,
+            state: self.sim.as_ref().map(|s| *s.state()),
+            contact_loss_episode: self.contact_loss_episode,
+            inputs_pending: self.inputs_pending,
+        };
+        save_model_state(MODEL_STATE_VERSION, &saved)
+    }
+
+    fn restore(bytes: &[u8]) -> Result<Self, String> {
+        let saved: SavedModel = restore_model_state(MODEL_STATE_VERSION, bytes)?;
+        let mut m = Self::new(Interface::CoSimulation);
+        m.settings = saved.settings;
+        m.contact_loss_episode = saved.contact_loss_episode;
+        if let Some(state) = saved.state {
+            m.inputs_pending = saved.inputs_pending;
+            let mut sim = m.simulator()?;
+            sim.set_state(state).map_err(|e| e.message)?;
+            m.harmonic_balance = harmonic_balance(&sim);
+            m.sim = Some(sim);
+            m.update_steady_inputs();
+        }
+        Ok(m)
+    }
+}
+
+impl CoSimulation for FrictionWedge {
+    fn do_step(&mut self, h: f64, stop: StepStop, log: Log) -> Result<StepReport, String> {
+        if stop != StepStop::AtTarget {
+            return Err("returning early at events is not provided".into());
+        }
+        if let Some(done) = self.grid_step(h) {
+            return done.map(|()| StepReport::REACHED);
+        }
+        // Off the grid path a step may fail anywhere: it runs on a copy that replaces the
+        // model only when it succeeds.
+        fmi_core::transactional_step(self, |next| next.step_through(h, log))
+    }
+
+    fmi_core::input_derivative_method!();
+
+    fn output_derivative(&self, r: u32, order: i32) -> Result<f64, String> {
         let sim = self.settled().ok_or("the simulation is not initialized")?;
         let sim = sim.as_ref();
         let o = &sim.outputs();
@@ -387,13 +464,13 @@ impl SlaveModel for FrictionWedge {
         }
         // One-sided differences along the exact future trajectory (inputs extrapolated with
         // the polynomials of the last step): second-order accurate.
-        let is_real_output = INFO
-            .variable(r)
-            .is_some_and(|v| v.causality == Causality::Output && v.kind.base() == BaseType::Real);
+        let is_real_output = INFO.variable(r).is_some_and(|v| {
+            v.causality == Causality::Output && v.kind.base() == BaseType::Float64
+        });
         if !is_real_output {
-            return Err(format!("value reference {r} is not a Real output"));
+            return Err(format!("value reference {r} is not a Float64 output"));
         }
-        let base = self.read_real(r)?;
+        let base = self.read_float64(r)?;
         let t = sim.state().time;
         // Step balancing truncation ((ω dt)² ~ 1e-10 / 1e-6) against rounding.
         let fastest = limits::fastest_angular_frequency(
@@ -408,7 +485,7 @@ impl SlaveModel for FrictionWedge {
             c.set_options(opts);
             c.advance_to(t + k * dt, &mut |_| {})
                 .map_err(|e| e.message)?;
-            self.probe(c).read_real(r)
+            self.probe(c).read_float64(r)
         };
         let (f1, f2) = (at(1.0)?, at(2.0)?);
         Ok(match order {
@@ -418,73 +495,5 @@ impl SlaveModel for FrictionWedge {
                 (2.0 * base - 5.0 * f1 + 4.0 * f2 - f3) / (dt * dt)
             }
         })
-    }
-
-    fn initialize(&mut self, start_time: f64, log: Log) -> Result<(), String> {
-        let mut sim = self.simulator()?;
-        sim.start_at(start_time).map_err(|e| e.message)?;
-        self.harmonic_balance = harmonic_balance(&sim);
-        self.outputs = OnceCell::new();
-        if sim.outputs().contact_lost {
-            log.log(
-                if self.settings.contact_loss_action() == ContactLossAction::Notice {
-                    LogCategory::Notice
-                } else {
-                    LogCategory::Warning
-                },
-                "contact lost at the start: a normal force is negative, the bilateral model is invalid",
-            );
-            self.contact_loss_episode = true;
-        }
-        self.sim = Some(sim);
-        self.update_steady_inputs();
-        Ok(())
-    }
-
-    fn time(&self) -> f64 {
-        self.sim.as_ref().map_or(0.0, |s| s.state().time)
-    }
-
-    fn do_step(&mut self, h: f64, log: Log) -> Result<StepOutcome, String> {
-        if let Some(done) = self.grid_step(h) {
-            return done.map(|()| StepOutcome::Completed);
-        }
-        // Off the grid path a step may fail anywhere: it runs on a copy that replaces the
-        // model only when it succeeds.
-        fmi2_slave::transactional_step(self, |next| next.step_through(h, log))
-    }
-
-    fn check_outputs(&self) -> Result<(), String> {
-        // Every output is finite while the state is bounded (`SolverState::check_bounded`).
-        match &self.sim {
-            Some(sim) => sim.state().check_bounded().map_err(|e| e.message),
-            None => Ok(()),
-        }
-    }
-
-    fn save(&self) -> Vec<u8> {
-        let saved = SavedModel {
-            settings: self.settings,
-            state: self.sim.as_ref().map(|s| *s.state()),
-            contact_loss_episode: self.contact_loss_episode,
-            inputs_pending: self.inputs_pending,
-        };
-        save_model_state(MODEL_STATE_VERSION, &saved)
-    }
-
-    fn restore(bytes: &[u8]) -> Result<Self, String> {
-        let saved: SavedModel = restore_model_state(MODEL_STATE_VERSION, bytes)?;
-        let mut m = Self::new();
-        m.settings = saved.settings;
-        m.contact_loss_episode = saved.contact_loss_episode;
-        if let Some(state) = saved.state {
-            m.inputs_pending = saved.inputs_pending;
-            let mut sim = m.simulator()?;
-            sim.set_state(state).map_err(|e| e.message)?;
-            m.harmonic_balance = harmonic_balance(&sim);
-            m.sim = Some(sim);
-            m.update_steady_inputs();
-        }
-        Ok(m)
     }
 }

@@ -8,7 +8,7 @@ use crate::model::Parameters;
 use crate::solver::{
     Excitation, ExcitationSource, InputTrajectory, Method, Signal, SolverOptions, StickRule,
 };
-use fmi2_slave::variables::{Code, RealInput};
+use fmi_core::variables::{Code, RealInput};
 
 /// Parameters, choices and inputs: everything the host sets.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]

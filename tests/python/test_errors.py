@@ -280,7 +280,7 @@ def test_contact_loss_action_1_discards_the_step_at_the_loss(new_slave):
     assert s.fmu.getStatus(fmi2DoStepStatus) == DISCARD
     o = s.sample(["normal_force_wedge_side_frame", "normal_force_wedge_bolster"])
     assert min(o.values()) == pytest.approx(0.0, abs=1e-6)  # the normal force crosses zero
-    assert any("fmi2Discard" in m for m in s.warnings())
+    assert any("contact_loss_action = 1: the step ends at this time" in m for m in s.warnings())
     with pytest.raises(FMICallException) as e2:
         s.fmu.doStep(t_loss, H)
     assert e2.value.status == ERROR

@@ -398,7 +398,7 @@ def test_contact_loss_under_external_inputs_is_discarded_at_the_closed_form_time
     assert abs(lst - t_loss) <= 5e-14
     assert s.fmu.getBooleanStatus(fmi2Terminated) is True
     assert s.fmu.getStatus(fmi2DoStepStatus) == DISCARD
-    assert any("fmi2Discard" in m for m in s.warnings())
+    assert any("contact_loss_action = 1: the step ends at this time" in m for m in s.warnings())
     o = s.sample(NORMAL + ["bolster_displacement"])
     # |dN/dt| is about 1e3 N/s: 1e-14 s is 1e-11 N
     assert abs(o[first_lost]) <= 1e-10

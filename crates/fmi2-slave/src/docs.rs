@@ -3,7 +3,9 @@
 
 use std::fmt::Write;
 
-use super::variables::ModelInfo;
+use fmi_core::variables::ModelInfo;
+
+use crate::model_description::type_element;
 
 /// The Markdown table of the variables: name, value reference, type, causality, unit, start
 /// value, description.
@@ -18,7 +20,7 @@ pub fn variable_table(m: &ModelInfo) -> String {
             "| `{}` | {} | {} | {} | {} | {} | {} |",
             v.name,
             v.value_reference,
-            v.kind.type_name(),
+            type_element(v.kind.base()),
             v.causality.attribute(),
             v.unit.unwrap_or(""),
             v.kind.start_text(),

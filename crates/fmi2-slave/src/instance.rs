@@ -1,14 +1,17 @@
-//! One FMU instance: the FMI 2.0 Co-Simulation state machine around a [`SlaveModel`].
+//! One FMU instance: the FMI 2.0 Co-Simulation state machine around an
+//! [`fmi_core::CoSimulation`] model.
 
 use std::collections::HashSet;
 
 use serde::{Deserialize, Serialize};
 
-use super::logging::{LogCategory, Logger};
+use fmi_core::state_blob;
+use fmi_core::variables::{BaseType, Causality, Variable};
+use fmi_core::{CoSimulation, Experiment, Interface, LogCategory, StepEnd, StepReport, StepStop};
+
+use super::logging::Logger;
 pub use super::machine::{allowed, name, Call, MachineState, Status};
-use super::state_blob;
-use super::variables::{BaseType, Causality, Variable};
-use super::{SlaveModel, StepOutcome};
+use super::model_description::type_element;
 
 /// Format version of the serialized instance state.
 pub const STATE_FORMAT_VERSION: u16 = 1;
@@ -35,14 +38,13 @@ pub struct SavedState {
 }
 
 /// One instance.
-pub struct Instance<M: SlaveModel> {
+pub struct Instance<M: CoSimulation> {
     /// Logger of this instance.
     pub logger: Logger,
     /// State machine.
     pub state: MachineState,
     model: M,
-    start_time: f64,
-    stop_time: Option<f64>,
+    experiment: Experiment,
     terminated: bool,
     last_successful_time: f64,
     /// Addresses of the FMU states this instance handed out and has not freed.
@@ -66,15 +68,14 @@ fn variable_index(variables: &[Variable]) -> Box<[u16]> {
     index.into_boxed_slice()
 }
 
-impl<M: SlaveModel> Instance<M> {
+impl<M: CoSimulation> Instance<M> {
     /// A fresh instance.
     pub fn new(logger: Logger) -> Self {
         Self {
             logger,
             state: MachineState::Instantiated,
-            model: M::new(),
-            start_time: 0.0,
-            stop_time: None,
+            model: M::new(Interface::CoSimulation),
+            experiment: Experiment::starting_at(0.0),
             terminated: false,
             last_successful_time: 0.0,
             saved_states: HashSet::new(),
@@ -137,9 +138,10 @@ impl<M: SlaveModel> Instance<M> {
             Some(v) => self.error(
                 function,
                 &format!(
-                    "value reference {vr} ({}) is a {:?}, not a {base:?}",
+                    "value reference {vr} ({}) is a {}, not a {}",
                     v.name,
-                    v.kind.base()
+                    type_element(v.kind.base()),
+                    type_element(base)
                 ),
             ),
         }
@@ -157,7 +159,12 @@ impl<M: SlaveModel> Instance<M> {
     }
 
     /// fmi2SetupExperiment.
-    pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Status {
+    pub fn setup_experiment(
+        &mut self,
+        start: f64,
+        stop: Option<f64>,
+        tolerance: Option<f64>,
+    ) -> Status {
         if let Err(s) = self.check("fmi2SetupExperiment", allowed::INSTANTIATED) {
             return s;
         }
@@ -175,8 +182,11 @@ impl<M: SlaveModel> Instance<M> {
                 );
             }
         }
-        self.start_time = start;
-        self.stop_time = stop;
+        self.experiment = Experiment {
+            start_time: start,
+            stop_time: stop,
+            tolerance,
+        };
         Status::Ok
     }
 
@@ -197,12 +207,12 @@ impl<M: SlaveModel> Instance<M> {
         let before = self.model.clone();
         let result = self
             .model
-            .initialize(self.start_time, &self.logger)
+            .initialize(&self.experiment, &self.logger)
             .and_then(|()| self.model.check_outputs());
         match result {
             Ok(()) => {
                 self.state = MachineState::StepComplete;
-                self.last_successful_time = self.start_time;
+                self.last_successful_time = self.experiment.start_time;
                 Status::Ok
             }
             Err(e) => {
@@ -229,10 +239,9 @@ impl<M: SlaveModel> Instance<M> {
         if let Err(s) = self.check("fmi2Reset", allowed::NOT_FATAL) {
             return s;
         }
-        self.model = M::new();
+        self.model = M::new(Interface::CoSimulation);
         self.state = MachineState::Instantiated;
-        self.start_time = 0.0;
-        self.stop_time = None;
+        self.experiment = Experiment::starting_at(0.0);
         self.terminated = false;
         self.last_successful_time = 0.0;
         Status::Ok
@@ -335,14 +344,14 @@ impl<M: SlaveModel> Instance<M> {
         }
         let mut model = self.model.clone();
         for ((vr, order), value) in vrs.iter().zip(orders).zip(values) {
-            let v = match self.variable(F, *vr, BaseType::Real) {
+            let v = match self.variable(F, *vr, BaseType::Float64) {
                 Ok(v) => v,
                 Err(s) => return s,
             };
             if v.causality != Causality::Input {
                 return self.error(F, &format!("{} is not an input", v.name));
             }
-            if let Err(e) = model.set_real_input_derivative(*vr, *order, *value) {
+            if let Err(e) = model.set_input_derivative(*vr, *order, *value) {
                 return self.error(F, &format!("{}: {e}", v.name));
             }
         }
@@ -366,7 +375,7 @@ impl<M: SlaveModel> Instance<M> {
         }
         let max = M::info().max_output_derivative_order as i32;
         for ((vr, order), slot) in vrs.iter().zip(orders).zip(out.iter_mut()) {
-            let v = match self.variable(F, *vr, BaseType::Real) {
+            let v = match self.variable(F, *vr, BaseType::Float64) {
                 Ok(v) => v,
                 Err(s) => return s,
             };
@@ -379,7 +388,7 @@ impl<M: SlaveModel> Instance<M> {
                     &format!("order {order} of {} is outside 1..={max}", v.name),
                 );
             }
-            match self.model.real_output_derivative(*vr, *order) {
+            match self.model.output_derivative(*vr, *order) {
                 Ok(x) => *slot = x,
                 Err(e) => return self.error(F, &format!("{}: {e}", v.name)),
             }
@@ -406,7 +415,7 @@ impl<M: SlaveModel> Instance<M> {
                 &format!("currentCommunicationPoint = {tc} is not the current time {t}"),
             );
         }
-        if let Some(stop) = self.stop_time {
+        if let Some(stop) = self.experiment.stop_time {
             if tc + h > stop + 1e-9 * stop.abs().max(1.0) {
                 return self.error(
                     F,
@@ -417,23 +426,38 @@ impl<M: SlaveModel> Instance<M> {
         // tc may differ from the internal time by rounding: the step ends at tc + h.
         let h_eff = (tc + h) - t;
         // A refused step leaves the model exactly as it was (the host may correct the inputs
-        // and go on): `SlaveModel::do_step` is a transaction.
-        match self.model.do_step(h_eff, &self.logger) {
-            Ok(StepOutcome::Completed) => {
-                self.last_successful_time = self.model.time();
-                Status::Ok
-            }
-            Ok(StepOutcome::CompletedWithWarning) => {
-                self.last_successful_time = self.model.time();
-                Status::Warning
-            }
-            Ok(StepOutcome::Discarded {
-                last_successful_time,
+        // and go on): `CoSimulation::do_step` is a transaction.
+        match self.model.do_step(h_eff, StepStop::AtTarget, &self.logger) {
+            Ok(StepReport {
+                end: StepEnd::Reached,
+                warning,
             }) => {
-                self.last_successful_time = last_successful_time;
+                self.last_successful_time = self.model.time();
+                if warning {
+                    Status::Warning
+                } else {
+                    Status::Ok
+                }
+            }
+            Ok(StepReport {
+                end: StepEnd::Terminate { time },
+                ..
+            }) => {
+                // FMI 2.0 has no early return: the model cannot go on past `time`.
+                self.last_successful_time = time;
                 self.terminated = true;
                 self.state = MachineState::StepFailed;
                 Status::Discard
+            }
+            Ok(StepReport {
+                end: StepEnd::Event { time, .. },
+                ..
+            }) => {
+                self.state = MachineState::Error;
+                self.error(
+                    F,
+                    &format!("the model stopped at an event at t = {time} s though asked to reach the end of the step"),
+                )
             }
             Err(e) => self.error(F, &format!("{e}; the instance is unchanged")),
         }
@@ -464,8 +488,8 @@ impl<M: SlaveModel> Instance<M> {
     pub fn snapshot(&self) -> Vec<u8> {
         let snap = Snapshot {
             machine: self.state,
-            start_time: self.start_time,
-            stop_time: self.stop_time,
+            start_time: self.experiment.start_time,
+            stop_time: self.experiment.stop_time,
             terminated: self.terminated,
             last_successful_time: self.last_successful_time,
             model: self.model.save(),
@@ -504,8 +528,8 @@ impl<M: SlaveModel> Instance<M> {
             Ok((model, machine, start, stop, terminated, last)) => {
                 self.model = model;
                 self.state = machine;
-                self.start_time = start;
-                self.stop_time = stop;
+                self.experiment.start_time = start;
+                self.experiment.stop_time = stop;
                 self.terminated = terminated;
                 self.last_successful_time = last;
                 Status::Ok

@@ -2,23 +2,16 @@
 
 use std::ffi::{c_char, CString};
 
+use fmi_core::LogCategory;
 use fmi_sys::fmi2::{fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status};
 
-/// Log categories (see modelDescription.xml LogCategories).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum LogCategory {
-    /// Mode switches and other discrete events.
-    Events,
-    /// Warnings.
-    Warning,
-    /// A warning the model reports without a warning status: category `logStatusWarning`
-    /// (filtered like warnings), status fmi2OK, for hosts that stop on any fmi2Warning.
-    Notice,
-    /// Errors.
-    Error,
+/// The fmi2 category name and status of each kind of message.
+trait Fmi2Category {
+    fn name(self) -> &'static [u8];
+    fn status(self) -> fmi2Status;
 }
 
-impl LogCategory {
+impl Fmi2Category for LogCategory {
     fn name(self) -> &'static [u8] {
         match self {
             LogCategory::Events => b"logEvents\0",
@@ -140,7 +133,7 @@ impl Logger {
     }
 }
 
-impl super::LogSink for Logger {
+impl fmi_core::LogSink for Logger {
     fn enabled(&self, category: LogCategory) -> bool {
         Logger::enabled(self, category)
     }

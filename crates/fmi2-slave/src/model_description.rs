@@ -2,7 +2,7 @@
 
 use std::fmt::Write;
 
-use super::variables::{BaseType, Causality, ModelInfo};
+use fmi_core::variables::{BaseType, Causality, ModelInfo, Variable};
 
 /// Log categories every FMU of this layer offers; `logEvents` is described by the model
 /// ([`ModelInfo::events_description`]).
@@ -22,6 +22,15 @@ fn escape(s: &str) -> String {
         .replace('<', "&lt;")
         .replace('>', "&gt;")
         .replace('"', "&quot;")
+}
+
+/// The FMI 2.0 element (and type) name of a base type: `Real`, `Integer` or `Boolean`.
+pub const fn type_element(base: BaseType) -> &'static str {
+    match base {
+        BaseType::Float64 => "Real",
+        BaseType::Int32 => "Integer",
+        BaseType::Boolean => "Boolean",
+    }
 }
 
 /// Shortest text that parses back to the same f64.
@@ -67,7 +76,7 @@ fn render(m: &ModelInfo, guid: &str) -> String {
     let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
     let _ = writeln!(
         x,
-        r#"<fmiModelDescription fmiVersion="2.0" modelName="{id}" guid="{guid}" description="{}" version="{}" generationTool="{}" variableNamingConvention="structured" numberOfEventIndicators="0">"#,
+        r#"<fmiModelDescription fmiVersion="2.0" modelName="{id}" guid="{guid}" description="{}" version="{}" generationTool="{} (fmi2-slave, fmu-build)" variableNamingConvention="structured" numberOfEventIndicators="0">"#,
         escape(m.description),
         m.version,
         escape(m.generation_tool)
@@ -148,7 +157,7 @@ fn render(m: &ModelInfo, guid: &str) -> String {
         }
         if let Some((lo, hi)) = v.range {
             match v.kind.base() {
-                BaseType::Integer => {
+                BaseType::Int32 => {
                     let _ = write!(attrs, r#" min="{}" max="{}""#, lo as i64, hi as i64);
                 }
                 _ => {
@@ -165,12 +174,12 @@ fn render(m: &ModelInfo, guid: &str) -> String {
         if !start.is_empty() {
             let _ = write!(attrs, r#" start="{start}""#);
         }
-        let _ = writeln!(x, "      <{}{attrs}/>", v.kind.type_name());
+        let _ = writeln!(x, "      <{}{attrs}/>", type_element(v.kind.base()));
         let _ = writeln!(x, "    </ScalarVariable>");
     }
     let _ = writeln!(x, "  </ModelVariables>");
     let _ = writeln!(x, "  <ModelStructure>");
-    let index = |pred: &dyn Fn(&super::variables::Variable) -> bool| -> Vec<usize> {
+    let index = |pred: &dyn Fn(&Variable) -> bool| -> Vec<usize> {
         m.variables
             .iter()
             .enumerate()

@@ -9,15 +9,15 @@ use std::ffi::{c_char, c_void, CStr};
 use std::sync::Mutex;
 
 use fmi2_slave::exports::*;
-use fmi2_slave::variables::{ModelInfo, Unit};
-use fmi2_slave::{Log, SlaveModel, StepOutcome};
+use fmi_core::variables::{ModelInfo, Unit};
+use fmi_core::{CoSimulation, Experiment, Interface, Log, Model, StepReport, StepStop};
 use fmi_sys::fmi2::*;
 
-fmi2_slave::variables! {
+fmi_core::variables! {
     impl Panicky;
-    panic_on_step: Real(0.0) = 1, Parameter about("1: fmi2DoStep panics")
+    panic_on_step: Float64(0.0) = 1, Parameter about("1: fmi2DoStep panics")
         => field(panic_on_step);
-    y: Real = 100, Output about("time") => get(|m| Ok(m.t));
+    y: Float64 = 100, Output about("time") => get(|m| Ok(m.t));
 }
 
 static UNITS: [Unit; 0] = [];
@@ -39,52 +39,20 @@ struct Panicky {
     t: f64,
 }
 
-impl SlaveModel for Panicky {
+impl Model for Panicky {
     fn info() -> &'static ModelInfo {
         &INFO
     }
-    fn new() -> Self {
+    fn new(_: Interface) -> Self {
         Self::default()
     }
-    fn get_real(&self, vr: u32) -> Result<f64, String> {
-        self.read_real(vr)
-    }
-    fn get_integer(&self, vr: u32) -> Result<i32, String> {
-        self.read_integer(vr)
-    }
-    fn get_boolean(&self, vr: u32) -> Result<bool, String> {
-        self.read_boolean(vr)
-    }
-    fn set_real(&mut self, vr: u32, value: f64) -> Result<(), String> {
-        self.write_real(vr, value)
-    }
-    fn set_integer(&mut self, vr: u32, value: i32) -> Result<(), String> {
-        self.write_integer(vr, value)
-    }
-    fn set_boolean(&mut self, vr: u32, value: bool) -> Result<(), String> {
-        self.write_boolean(vr, value)
-    }
-    fn set_real_input_derivative(&mut self, vr: u32, order: i32, v: f64) -> Result<(), String> {
-        self.write_real_input_derivative(vr, order, v)
-    }
-    fn real_output_derivative(&self, _: u32, _: i32) -> Result<f64, String> {
-        Err("none".into())
-    }
-    fn initialize(&mut self, start_time: f64, _: Log) -> Result<(), String> {
-        self.t = start_time;
+    fmi_core::variable_methods!();
+    fn initialize(&mut self, experiment: &Experiment, _: Log) -> Result<(), String> {
+        self.t = experiment.start_time;
         Ok(())
     }
     fn time(&self) -> f64 {
         self.t
-    }
-    fn do_step(&mut self, h: f64, _: Log) -> Result<StepOutcome, String> {
-        if self.panic_on_step == 1.0 {
-            panic!("deliberate test panic at t = {}", self.t);
-        }
-        fmi2_slave::transactional_step(self, |m| {
-            m.t += h;
-            Ok(StepOutcome::Completed)
-        })
     }
     fn save(&self) -> Vec<u8> {
         [self.panic_on_step, self.t]
@@ -101,6 +69,22 @@ impl SlaveModel for Panicky {
             panic_on_step: x(0),
             t: x(1),
         })
+    }
+}
+
+impl CoSimulation for Panicky {
+    fn do_step(&mut self, h: f64, _: StepStop, _: Log) -> Result<StepReport, String> {
+        if self.panic_on_step == 1.0 {
+            panic!("deliberate test panic at t = {}", self.t);
+        }
+        fmi_core::transactional_step(self, |m| {
+            m.t += h;
+            Ok(StepReport::REACHED)
+        })
+    }
+    fmi_core::input_derivative_method!();
+    fn output_derivative(&self, _: u32, _: i32) -> Result<f64, String> {
+        Err("none".into())
     }
 }
 
@@ -310,21 +294,21 @@ fn freed_and_foreign_pointers_are_refused_without_being_dereferenced() {
     );
 }
 
-/// The layer knows no model: the `logEvents` description and `generationTool` come from the
+/// The layer knows no model: the `logEvents` description and the model part of `generationTool` come from the
 /// model's `ModelInfo`, and nothing of the friction-wedge model leaks into another model's XML
 /// or state.
 #[test]
 fn model_description_and_state_name_only_the_model() {
     let xml = fmi2_slave::model_description::xml(&INFO);
     assert!(
-        xml.contains(r#"generationTool="fmi2-slave tests""#),
+        xml.contains(r#"generationTool="fmi2-slave tests (fmi2-slave, fmu-build)""#),
         "{xml}"
     );
     assert!(
         xml.contains(r#"<Category name="logEvents" description="none"/>"#),
         "{xml}"
     );
-    let blob = fmi2_slave::state_blob::encode("Panicky", 1, &0u8);
+    let blob = fmi_core::state_blob::encode("Panicky", 1, &0u8);
     for text in [
         xml.to_lowercase(),
         String::from_utf8_lossy(&blob).to_lowercase(),
@@ -337,22 +321,22 @@ fn model_description_and_state_name_only_the_model() {
 
 #[test]
 fn the_declared_table_and_dispatch_agree() {
-    fmi2_slave::variables::check_declarations::<Panicky>().unwrap();
+    fmi_core::variables::check_declarations::<Panicky>().unwrap();
     assert_eq!((vr::panic_on_step, vr::y), (1, 100));
     assert_eq!(var::y.name, "y");
-    let mut m = Panicky::new();
-    m.set_real(vr::panic_on_step, 2.0).unwrap();
-    assert_eq!(m.get_real(vr::panic_on_step).unwrap(), 2.0);
+    let mut m = Panicky::new(Interface::CoSimulation);
+    m.set_float64(vr::panic_on_step, 2.0).unwrap();
+    assert_eq!(m.get_float64(vr::panic_on_step).unwrap(), 2.0);
     assert_eq!(
-        m.set_real(vr::y, 1.0).unwrap_err(),
+        m.set_float64(vr::y, 1.0).unwrap_err(),
         "value reference 100 cannot be set"
     );
     assert_eq!(
-        m.get_real(7).unwrap_err(),
-        "no Real variable with value reference 7"
+        m.get_float64(7).unwrap_err(),
+        "no Float64 variable with value reference 7"
     );
     assert_eq!(
-        m.set_real_input_derivative(vr::panic_on_step, 1, 0.0)
+        m.set_input_derivative(vr::panic_on_step, 1, 0.0)
             .unwrap_err(),
         "value reference 1 is not an input"
     );

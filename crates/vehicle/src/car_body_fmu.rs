@@ -9,133 +9,133 @@ use serde::{Deserialize, Serialize};
 use crate::car_body::{BodyState, CarBody, CarBodyParameters, CarBodyState, InputJets};
 use crate::common::limits;
 use crate::common::UNITS;
-use fmi2_slave::checks::{bounded_input, restore_model_state, save_model_state};
-use fmi2_slave::variables::{InputRules, ModelInfo, RealInput};
-use fmi2_slave::{Log, SlaveModel, StepOutcome};
+use fmi_core::checks::{bounded_input, restore_model_state, save_model_state};
+use fmi_core::variables::{InputRules, ModelInfo, RealInput};
+use fmi_core::{CoSimulation, Experiment, Interface, Log, Model, StepReport, StepStop};
 
 const INF: f64 = f64::INFINITY;
 
-fmi2_slave::variables! {
+fmi_core::variables! {
     impl CarBodyFmu;
 
-    car_body_mass: Real(138_547.5) = 1, Parameter unit("kg") range(0.0, INF)
+    car_body_mass: Float64(138_547.5) = 1, Parameter unit("kg") range(0.0, INF)
         about("Loaded car-body mass M")
         => field(settings.params.mass);
-    car_body_pitch_inertia: Real(942_567.5) = 2, Parameter unit("kg.m2") range(0.0, INF)
+    car_body_pitch_inertia: Float64(942_567.5) = 2, Parameter unit("kg.m2") range(0.0, INF)
         about("Pitch moment of inertia J about the center of mass")
         => field(settings.params.pitch_inertia);
-    bogie_half_spacing: Real(2.705) = 3, Parameter unit("m") range(0.0, INF)
+    bogie_half_spacing: Float64(2.705) = 3, Parameter unit("m") range(0.0, INF)
         about("Half the bogie center distance l: center plates at x = +l (front) and -l (rear)")
         => field(settings.params.bogie_half_spacing);
-    center_plate_stiffness: Real(875.634e6) = 4, Parameter unit("N/m") range(0.0, INF)
+    center_plate_stiffness: Float64(875.634e6) = 4, Parameter unit("N/m") range(0.0, INF)
         about("Vertical stiffness k of each center plate")
         => field(settings.params.center_plate_stiffness);
-    center_plate_damping: Real(0.0) = 5, Parameter unit("N.s/m") range(0.0, INF)
+    center_plate_damping: Float64(0.0) = 5, Parameter unit("N.s/m") range(0.0, INF)
         about("Vertical damping c of each center plate")
         => field(settings.params.center_plate_damping);
-    gravity: Real(9.81) = 6, Parameter unit("m/s2") range(0.0, INF)
+    gravity: Float64(9.81) = 6, Parameter unit("m/s2") range(0.0, INF)
         about("Gravitational acceleration")
         => field(settings.params.gravity);
-    initial_bounce_displacement: Real(0.0) = 7, Parameter unit("m")
+    initial_bounce_displacement: Float64(0.0) = 7, Parameter unit("m")
         about("z at the start, from the static equilibrium")
         => field(settings.initial.bounce_displacement);
-    initial_bounce_velocity: Real(0.0) = 8, Parameter unit("m/s")
+    initial_bounce_velocity: Float64(0.0) = 8, Parameter unit("m/s")
         about("dz/dt at the start")
         => field(settings.initial.bounce_velocity);
-    initial_pitch_angle: Real(0.0) = 9, Parameter unit("rad")
+    initial_pitch_angle: Float64(0.0) = 9, Parameter unit("rad")
         about("theta at the start (front end up)")
         => field(settings.initial.pitch_angle);
-    initial_pitch_velocity: Real(0.0) = 10, Parameter unit("rad/s")
+    initial_pitch_velocity: Float64(0.0) = 10, Parameter unit("rad/s")
         about("dtheta/dt at the start")
         => field(settings.initial.pitch_velocity);
 
     // Inputs: the absolute motion of each bolster end; the center plate follows the mean of
     // the two ends of its bolster.
-    front_left_bolster_displacement: Real(0.0) = 30, Input unit("m")
+    front_left_bolster_displacement: Float64(0.0) = 30, Input unit("m")
         about("Absolute vertical displacement of the front bolster's left end, + up (the \
                center plate follows the mean of both ends)")
         => input(settings.inputs.front_left.displacement, limits::LENGTH.1);
-    front_left_bolster_velocity: Real(0.0) = 31, Input unit("m/s")
+    front_left_bolster_velocity: Float64(0.0) = 31, Input unit("m/s")
         about("Absolute vertical velocity of the front bolster's left end")
         => input(settings.inputs.front_left.velocity, limits::MAX_VELOCITY);
-    front_right_bolster_displacement: Real(0.0) = 32, Input unit("m")
+    front_right_bolster_displacement: Float64(0.0) = 32, Input unit("m")
         about("Absolute vertical displacement of the front bolster's right end, + up")
         => input(settings.inputs.front_right.displacement, limits::LENGTH.1);
-    front_right_bolster_velocity: Real(0.0) = 33, Input unit("m/s")
+    front_right_bolster_velocity: Float64(0.0) = 33, Input unit("m/s")
         about("Absolute vertical velocity of the front bolster's right end")
         => input(settings.inputs.front_right.velocity, limits::MAX_VELOCITY);
-    rear_left_bolster_displacement: Real(0.0) = 34, Input unit("m")
+    rear_left_bolster_displacement: Float64(0.0) = 34, Input unit("m")
         about("Absolute vertical displacement of the rear bolster's left end, + up")
         => input(settings.inputs.rear_left.displacement, limits::LENGTH.1);
-    rear_left_bolster_velocity: Real(0.0) = 35, Input unit("m/s")
+    rear_left_bolster_velocity: Float64(0.0) = 35, Input unit("m/s")
         about("Absolute vertical velocity of the rear bolster's left end")
         => input(settings.inputs.rear_left.velocity, limits::MAX_VELOCITY);
-    rear_right_bolster_displacement: Real(0.0) = 36, Input unit("m")
+    rear_right_bolster_displacement: Float64(0.0) = 36, Input unit("m")
         about("Absolute vertical displacement of the rear bolster's right end, + up")
         => input(settings.inputs.rear_right.displacement, limits::LENGTH.1);
-    rear_right_bolster_velocity: Real(0.0) = 37, Input unit("m/s")
+    rear_right_bolster_velocity: Float64(0.0) = 37, Input unit("m/s")
         about("Absolute vertical velocity of the rear bolster's right end")
         => input(settings.inputs.rear_right.velocity, limits::MAX_VELOCITY);
 
     // Outputs, of the body state and the bolster centers now (`u`).
-    front_center_plate_force: Real = 100, Output unit("N")
+    front_center_plate_force: Float64 = 100, Output unit("N")
         about("Force of the front bolster on the car body, + up (compressive): Mg/2 + k delta \
                + c d(delta)/dt")
         => get(|m| m.output(|b, u| b.center_plate_forces(u)[0]));
-    rear_center_plate_force: Real = 101, Output unit("N")
+    rear_center_plate_force: Float64 = 101, Output unit("N")
         about("Force of the rear bolster on the car body, + up (compressive)")
         => get(|m| m.output(|b, u| b.center_plate_forces(u)[1]));
-    bounce_displacement: Real = 102, Output unit("m")
+    bounce_displacement: Float64 = 102, Output unit("m")
         about("z: center-of-mass displacement from the static equilibrium, + up")
         => get(|m| m.output(|b, _| b.body()[0]));
-    bounce_velocity: Real = 103, Output unit("m/s")
+    bounce_velocity: Float64 = 103, Output unit("m/s")
         about("dz/dt")
         => get(|m| m.output(|b, _| b.body()[1]));
-    bounce_acceleration: Real = 104, Output unit("m/s2")
+    bounce_acceleration: Float64 = 104, Output unit("m/s2")
         about("d2z/dt2 with the current inputs")
         => get(|m| m.output(|b, u| b.accelerations(u)[0]));
-    pitch_angle: Real = 105, Output unit("rad")
+    pitch_angle: Float64 = 105, Output unit("rad")
         about("theta, front end up")
         => get(|m| m.output(|b, _| b.body()[2]));
-    pitch_velocity: Real = 106, Output unit("rad/s")
+    pitch_velocity: Float64 = 106, Output unit("rad/s")
         about("dtheta/dt")
         => get(|m| m.output(|b, _| b.body()[3]));
-    pitch_acceleration: Real = 107, Output unit("rad/s2")
+    pitch_acceleration: Float64 = 107, Output unit("rad/s2")
         about("d2theta/dt2 with the current inputs")
         => get(|m| m.output(|b, u| b.accelerations(u)[1]));
-    front_acceleration: Real = 108, Output unit("m/s2")
+    front_acceleration: Float64 = 108, Output unit("m/s2")
         about("Vertical acceleration of the car body above the front center plate")
         => get(|m| m.output(|b, u| {
             let a = b.accelerations(u);
             a[0] + b.params().bogie_half_spacing * a[1]
         }));
-    rear_acceleration: Real = 109, Output unit("m/s2")
+    rear_acceleration: Float64 = 109, Output unit("m/s2")
         about("Vertical acceleration of the car body above the rear center plate")
         => get(|m| m.output(|b, u| {
             let a = b.accelerations(u);
             a[0] - b.params().bogie_half_spacing * a[1]
         }));
-    kinetic_energy: Real = 110, Output unit("J")
+    kinetic_energy: Float64 = 110, Output unit("J")
         about("Kinetic energy of the car body")
         => get(|m| m.output(|b, _| b.kinetic_energy()));
-    potential_energy: Real = 111, Output unit("J")
+    potential_energy: Float64 = 111, Output unit("J")
         about("Gravity M g z plus center-plate springs sum(P delta + k delta^2/2) with the \
                current inputs")
         => get(|m| m.output(|b, u| b.potential_energy(u)));
-    center_plate_work: Real = 112, Output unit("J")
+    center_plate_work: Float64 = 112, Output unit("J")
         about("Work of the bolsters on car body + center plates since the start (exact over \
                each step)")
         => get(|m| m.output(|b, _| b.center_plate_work()));
-    damping_energy: Real = 113, Output unit("J")
+    damping_energy: Float64 = 113, Output unit("J")
         about("Energy dissipated in the center-plate dampers since the start")
         => get(|m| m.output(|b, _| b.damping_energy()));
-    front_bolster_force_per_side: Real = 114, Output unit("N")
+    front_bolster_force_per_side: Float64 = 114, Output unit("N")
         about("Force of the car body on each end of the front bolster beyond the static load, \
                + up: -(front_center_plate_force - Mg/2)/2")
         => get(|m| m.output(|b, u| {
             -0.5 * (b.center_plate_forces(u)[0] - b.params().static_center_plate_load())
         }));
-    rear_bolster_force_per_side: Real = 115, Output unit("N")
+    rear_bolster_force_per_side: Float64 = 115, Output unit("N")
         about("Force of the car body on each end of the rear bolster beyond the static load, \
                + up")
         => get(|m| m.output(|b, u| {
@@ -143,13 +143,13 @@ fmi2_slave::variables! {
         }));
 
     // Calculated parameters.
-    bounce_frequency: Real = 140, CalculatedParameter unit("Hz")
+    bounce_frequency: Float64 = 140, CalculatedParameter unit("Hz")
         about("sqrt(2k/M)/(2 pi): bounce on rigid bolsters")
         => get(|m| Ok(m.settings.params.bounce_frequency()));
-    pitch_frequency: Real = 141, CalculatedParameter unit("Hz")
+    pitch_frequency: Float64 = 141, CalculatedParameter unit("Hz")
         about("sqrt(2k l^2/J)/(2 pi): pitch on rigid bolsters")
         => get(|m| Ok(m.settings.params.pitch_frequency()));
-    static_center_plate_load: Real = 142, CalculatedParameter unit("N")
+    static_center_plate_load: Float64 = 142, CalculatedParameter unit("N")
         about("P = M g/2 on each center plate")
         => get(|m| Ok(m.settings.params.static_center_plate_load()));
 }
@@ -166,7 +166,7 @@ pub static INFO: ModelInfo = ModelInfo {
     default_experiment: (0.0, 10.0, 0.001),
     max_output_derivative_order: 0,
     events_description: "Discrete events (the car-body model has none)",
-    generation_tool: fmi2_slave::generation_tool!(),
+    generation_tool: fmi_core::generation_tool!(),
 };
 
 const STATE_VERSION: u16 = 3;
@@ -291,12 +291,12 @@ impl CarBodyFmu {
     }
 }
 
-impl SlaveModel for CarBodyFmu {
+impl Model for CarBodyFmu {
     fn info() -> &'static ModelInfo {
         &INFO
     }
 
-    fn new() -> Self {
+    fn new(_interface: Interface) -> Self {
         Self {
             settings: Settings {
                 params: CarBodyParameters::default(),
@@ -307,15 +307,10 @@ impl SlaveModel for CarBodyFmu {
         }
     }
 
-    fmi2_slave::variable_methods!();
+    fmi_core::variable_methods!();
 
-    fn real_output_derivative(&self, r: u32, order: i32) -> Result<f64, String> {
-        Err(format!(
-            "output derivatives are not provided (value reference {r}, order {order})"
-        ))
-    }
-
-    fn initialize(&mut self, start_time: f64, _log: Log) -> Result<(), String> {
+    fn initialize(&mut self, experiment: &Experiment, _log: Log) -> Result<(), String> {
+        let start_time = experiment.start_time;
         self.body = Some(CarBody::new(
             self.settings.params,
             start_time,
@@ -326,16 +321,6 @@ impl SlaveModel for CarBodyFmu {
 
     fn time(&self) -> f64 {
         self.body.as_ref().map_or(0.0, |b| b.time())
-    }
-
-    fn do_step(&mut self, h: f64, _log: Log) -> Result<StepOutcome, String> {
-        fmi2_slave::transactional_step(self, |m| {
-            let jets = m.settings.jets();
-            let body = m.body.as_mut().ok_or("the simulation is not initialized")?;
-            body.step(h, &jets)?;
-            m.settings.inputs.clear_derivatives();
-            Ok(StepOutcome::Completed)
-        })
     }
 
     fn check_outputs(&self) -> Result<(), String> {
@@ -374,5 +359,26 @@ impl SlaveModel for CarBodyFmu {
             settings: saved.settings,
             body: saved.body.as_ref().map(CarBody::from_state).transpose()?,
         })
+    }
+}
+
+impl CoSimulation for CarBodyFmu {
+    fn do_step(&mut self, h: f64, _stop: StepStop, _log: Log) -> Result<StepReport, String> {
+        // No events: every step reaches its end, whatever `stop` asks.
+        fmi_core::transactional_step(self, |m| {
+            let jets = m.settings.jets();
+            let body = m.body.as_mut().ok_or("the simulation is not initialized")?;
+            body.step(h, &jets)?;
+            m.settings.inputs.clear_derivatives();
+            Ok(StepReport::REACHED)
+        })
+    }
+
+    fmi_core::input_derivative_method!();
+
+    fn output_derivative(&self, r: u32, order: i32) -> Result<f64, String> {
+        Err(format!(
+            "output derivatives are not provided (value reference {r}, order {order})"
+        ))
     }
 }

@@ -1,6 +1,6 @@
 //! Pieces shared by the vehicle FMU adapters.
 
-use fmi2_slave::variables::{unit, Unit, METRE, RADIAN};
+use fmi_core::variables::{unit, Unit, METRE, RADIAN};
 
 /// Unit definitions of the vehicle FMUs.
 pub static UNITS: [Unit; 13] = [

@@ -8,9 +8,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::common::UNITS;
 use crate::track::{Track, TrackParameters, MAX_ORDER, SIDE_FRAMES};
-use fmi2_slave::checks::{restore_model_state, save_model_state};
-use fmi2_slave::variables::{Causality, ModelInfo};
-use fmi2_slave::{Log, SlaveModel, StepOutcome};
+use fmi_core::checks::{restore_model_state, save_model_state};
+use fmi_core::variables::{Causality, ModelInfo};
+use fmi_core::{CoSimulation, Experiment, Interface, Log, Model, StepReport, StepStop};
 
 const INF: f64 = f64::INFINITY;
 
@@ -20,80 +20,80 @@ const FRONT_RIGHT: usize = 1;
 const REAR_LEFT: usize = 2;
 const REAR_RIGHT: usize = 3;
 
-fmi2_slave::variables! {
+fmi_core::variables! {
     impl TrackFmu;
 
-    speed: Real(60.0 / 3.6) = 1, Parameter unit("m/s") range(0.0, INF)
+    speed: Float64(60.0 / 3.6) = 1, Parameter unit("m/s") range(0.0, INF)
         about("Running speed V (default 60 km/h)")
         => field(params.speed);
-    bogie_half_spacing: Real(2.705) = 2, Parameter unit("m") range(0.0, INF)
+    bogie_half_spacing: Float64(2.705) = 2, Parameter unit("m") range(0.0, INF)
         about("Half the bogie center distance l: the rear bogie sees the front bogie's track \
                2l/V later")
         => field(params.bogie_half_spacing);
-    half_wheelbase: Real(0.914) = 3, Parameter unit("m") range(0.0, INF)
+    half_wheelbase: Float64(0.914) = 3, Parameter unit("m") range(0.0, INF)
         about("Half the bogie wheelbase a: a side frame moves with the mean rail height under \
                its two axles")
         => field(params.half_wheelbase);
-    shortest_wavelength: Real(1.0) = 4, Parameter unit("m") range(0.0, INF)
+    shortest_wavelength: Float64(1.0) = 4, Parameter unit("m") range(0.0, INF)
         about("Shortest wavelength of the profile")
         => field(params.shortest_wavelength);
-    longest_wavelength: Real(100.0) = 5, Parameter unit("m") range(0.0, INF)
+    longest_wavelength: Float64(100.0) = 5, Parameter unit("m") range(0.0, INF)
         about("Longest wavelength of the profile")
         => field(params.longest_wavelength);
-    fade_in_distance: Real(20.0) = 6, Parameter unit("m") range(0.0, INF)
+    fade_in_distance: Float64(20.0) = 6, Parameter unit("m") range(0.0, INF)
         about("Length of the C3 fade-in of the profile at the start (everything starts at \
                rest)")
         => field(params.fade_in_distance);
-    track_class: Integer(4) = 20, Parameter range(1.0, 6.0)
+    track_class: Int32(4) = 20, Parameter range(1.0, 6.0)
         about("FRA track class 1..6 of the vertical-profile PSD")
         => field(params.track_class);
-    seed: Integer(1) = 21, Parameter range(-2_147_483_648.0, 2_147_483_647.0)
+    seed: Int32(1) = 21, Parameter range(-2_147_483_648.0, 2_147_483_647.0)
         about("Seed of the random phases (SplitMix64)")
         => field(params.seed);
-    component_count: Integer(512) = 22, Parameter range(1.0, 100_000.0)
+    component_count: Int32(512) = 22, Parameter range(1.0, 100_000.0)
         about("Number of cosines per rail")
         => field(params.component_count);
 
     // Outputs: the jet of each side frame's displacement at the current time (derivatives
     // through fmi2GetRealOutputDerivatives).
-    front_left_side_frame_displacement: Real = 100, Output unit("m")
+    front_left_side_frame_displacement: Float64 = 100, Output unit("m")
         about("Vertical displacement of the front-left side frame, + up")
         => jet(|m, n| m.side_frame(FRONT_LEFT, n));
-    front_left_side_frame_velocity: Real = 101, Output unit("m/s")
+    front_left_side_frame_velocity: Float64 = 101, Output unit("m/s")
         about("Vertical velocity of the front-left side frame")
         => jet(|m, n| m.side_frame(FRONT_LEFT, n + 1));
-    front_left_side_frame_acceleration: Real = 102, Output unit("m/s2")
+    front_left_side_frame_acceleration: Float64 = 102, Output unit("m/s2")
         about("Vertical acceleration of the front-left side frame")
         => jet(|m, n| m.side_frame(FRONT_LEFT, n + 2));
-    front_right_side_frame_displacement: Real = 103, Output unit("m")
+    front_right_side_frame_displacement: Float64 = 103, Output unit("m")
         about("Vertical displacement of the front-right side frame, + up")
         => jet(|m, n| m.side_frame(FRONT_RIGHT, n));
-    front_right_side_frame_velocity: Real = 104, Output unit("m/s")
+    front_right_side_frame_velocity: Float64 = 104, Output unit("m/s")
         about("Vertical velocity of the front-right side frame")
         => jet(|m, n| m.side_frame(FRONT_RIGHT, n + 1));
-    front_right_side_frame_acceleration: Real = 105, Output unit("m/s2")
+    front_right_side_frame_acceleration: Float64 = 105, Output unit("m/s2")
         about("Vertical acceleration of the front-right side frame")
         => jet(|m, n| m.side_frame(FRONT_RIGHT, n + 2));
-    rear_left_side_frame_displacement: Real = 106, Output unit("m")
+    rear_left_side_frame_displacement: Float64 = 106, Output unit("m")
         about("Vertical displacement of the rear-left side frame, + up")
         => jet(|m, n| m.side_frame(REAR_LEFT, n));
-    rear_left_side_frame_velocity: Real = 107, Output unit("m/s")
+    rear_left_side_frame_velocity: Float64 = 107, Output unit("m/s")
         about("Vertical velocity of the rear-left side frame")
         => jet(|m, n| m.side_frame(REAR_LEFT, n + 1));
-    rear_left_side_frame_acceleration: Real = 108, Output unit("m/s2")
+    rear_left_side_frame_acceleration: Float64 = 108, Output unit("m/s2")
         about("Vertical acceleration of the rear-left side frame")
         => jet(|m, n| m.side_frame(REAR_LEFT, n + 2));
-    rear_right_side_frame_displacement: Real = 109, Output unit("m")
+    rear_right_side_frame_displacement: Float64 = 109, Output unit("m")
         about("Vertical displacement of the rear-right side frame, + up")
         => jet(|m, n| m.side_frame(REAR_RIGHT, n));
-    rear_right_side_frame_velocity: Real = 110, Output unit("m/s")
+    rear_right_side_frame_velocity: Float64 = 110, Output unit("m/s")
         about("Vertical velocity of the rear-right side frame")
         => jet(|m, n| m.side_frame(REAR_RIGHT, n + 1));
-    rear_right_side_frame_acceleration: Real = 111, Output unit("m/s2")
+    rear_right_side_frame_acceleration: Float64 = 111, Output unit("m/s2")
         about("Vertical acceleration of the rear-right side frame")
         => jet(|m, n| m.side_frame(REAR_RIGHT, n + 2));
 
-    profile_standard_deviation: Real = 140, CalculatedParameter unit("m")
+    profile_standard_deviation: Float64 = 140, CalculatedParameter unit("m")
         about("Standard deviation of each rail's profile after the fade-in, sqrt(sum a_n^2/2)")
         => get(|m| m.standard_deviation());
 }
@@ -110,7 +110,7 @@ pub static INFO: ModelInfo = ModelInfo {
     default_experiment: (0.0, 10.0, 0.001),
     max_output_derivative_order: 3,
     events_description: "Discrete events (the track model has none)",
-    generation_tool: fmi2_slave::generation_tool!(),
+    generation_tool: fmi_core::generation_tool!(),
 };
 
 const STATE_VERSION: u16 = 1;
@@ -171,7 +171,7 @@ impl TrackFmu {
             .filter(|v| v.causality == Causality::Output)
         {
             let r = v.value_reference;
-            let x = self.read_real(r)?;
+            let x = self.read_float64(r)?;
             if !x.is_finite() {
                 return Err(format!("output {r} would be {x}"));
             }
@@ -187,12 +187,12 @@ impl TrackFmu {
     }
 }
 
-impl SlaveModel for TrackFmu {
+impl Model for TrackFmu {
     fn info() -> &'static ModelInfo {
         &INFO
     }
 
-    fn new() -> Self {
+    fn new(_interface: Interface) -> Self {
         Self {
             params: TrackParameters::default(),
             start_time: 0.0,
@@ -201,18 +201,10 @@ impl SlaveModel for TrackFmu {
         }
     }
 
-    fmi2_slave::variable_methods!();
+    fmi_core::variable_methods!();
 
-    fn real_output_derivative(&self, r: u32, order: i32) -> Result<f64, String> {
-        if !(1..=3).contains(&order) {
-            return Err(format!(
-                "derivative order {order} is not supported: valid is 1..=3"
-            ));
-        }
-        self.read_real_derivative(r, order as usize)
-    }
-
-    fn initialize(&mut self, start_time: f64, _log: Log) -> Result<(), String> {
+    fn initialize(&mut self, experiment: &Experiment, _log: Log) -> Result<(), String> {
+        let start_time = experiment.start_time;
         let track = Track::new(self.params)?;
         self.start_time = start_time;
         self.running = Some((track, start_time));
@@ -222,17 +214,6 @@ impl SlaveModel for TrackFmu {
 
     fn time(&self) -> f64 {
         self.running.as_ref().map_or(self.start_time, |(_, t)| *t)
-    }
-
-    fn do_step(&mut self, h: f64, _log: Log) -> Result<StepOutcome, String> {
-        fmi2_slave::transactional_step(self, |m| {
-            let (_, t) = m
-                .running
-                .as_mut()
-                .ok_or("the simulation is not initialized")?;
-            *t += h;
-            Ok(StepOutcome::Completed)
-        })
     }
 
     fn check_outputs(&self) -> Result<(), String> {
@@ -273,5 +254,30 @@ impl SlaveModel for TrackFmu {
             m.check_all_outputs()?;
         }
         Ok(m)
+    }
+}
+
+impl CoSimulation for TrackFmu {
+    fn do_step(&mut self, h: f64, _stop: StepStop, _log: Log) -> Result<StepReport, String> {
+        // No events: every step reaches its end, whatever `stop` asks.
+        fmi_core::transactional_step(self, |m| {
+            let (_, t) = m
+                .running
+                .as_mut()
+                .ok_or("the simulation is not initialized")?;
+            *t += h;
+            Ok(StepReport::REACHED)
+        })
+    }
+
+    fmi_core::input_derivative_method!();
+
+    fn output_derivative(&self, r: u32, order: i32) -> Result<f64, String> {
+        if !(1..=3).contains(&order) {
+            return Err(format!(
+                "derivative order {order} is not supported: valid is 1..=3"
+            ));
+        }
+        self.read_float64_derivative(r, order as usize)
     }
 }

@@ -4,8 +4,8 @@
 
 use std::path::PathBuf;
 
-use fmi2_slave::variables::ModelInfo;
 use fmi2_slave::{docs, model_description};
+use fmi_core::variables::ModelInfo;
 use vehicle::car_body_fmu::CarBodyFmu;
 use vehicle::track_fmu::TrackFmu;
 
@@ -73,7 +73,7 @@ fn track_model_description_is_generated() {
 
 #[test]
 fn declarations_agree_with_a_new_model() {
-    use fmi2_slave::variables::check_declarations;
+    use fmi_core::variables::check_declarations;
     assert_eq!(check_declarations::<CarBodyFmu>(), Ok(()));
     assert_eq!(check_declarations::<TrackFmu>(), Ok(()));
 }

@@ -2,15 +2,15 @@
 
 use super::*;
 
-pub unsafe fn fmi2GetTypesPlatform<M: SlaveModel>() -> *const c_char {
+pub unsafe fn fmi2GetTypesPlatform<M: CoSimulation>() -> *const c_char {
     TYPES_PLATFORM.as_ptr() as *const c_char
 }
 
-pub unsafe fn fmi2GetVersion<M: SlaveModel>() -> *const c_char {
+pub unsafe fn fmi2GetVersion<M: CoSimulation>() -> *const c_char {
     VERSION.as_ptr() as *const c_char
 }
 
-pub unsafe fn fmi2Instantiate<M: SlaveModel>(
+pub unsafe fn fmi2Instantiate<M: CoSimulation>(
     instanceName: fmi2String,
     fmuType: fmi2Type,
     fmuGUID: fmi2String,
@@ -83,7 +83,7 @@ pub unsafe fn fmi2Instantiate<M: SlaveModel>(
     r.unwrap_or(std::ptr::null_mut())
 }
 
-pub unsafe fn fmi2FreeInstance<M: SlaveModel>(c: fmi2Component) {
+pub unsafe fn fmi2FreeInstance<M: CoSimulation>(c: fmi2Component) {
     let _ = catch_unwind(AssertUnwindSafe(|| {
         let removed = LIVE
             .lock()
@@ -111,7 +111,7 @@ pub unsafe fn fmi2FreeInstance<M: SlaveModel>(c: fmi2Component) {
     }));
 }
 
-pub unsafe fn fmi2SetDebugLogging<M: SlaveModel>(
+pub unsafe fn fmi2SetDebugLogging<M: CoSimulation>(
     c: fmi2Component,
     loggingOn: fmi2Boolean,
     nCategories: usize,
@@ -136,22 +136,26 @@ pub unsafe fn fmi2SetDebugLogging<M: SlaveModel>(
     }
 }
 
-pub unsafe fn fmi2SetupExperiment<M: SlaveModel>(
+pub unsafe fn fmi2SetupExperiment<M: CoSimulation>(
     c: fmi2Component,
-    _toleranceDefined: fmi2Boolean,
-    _tolerance: fmi2Real,
+    toleranceDefined: fmi2Boolean,
+    tolerance: fmi2Real,
     startTime: fmi2Real,
     stopTimeDefined: fmi2Boolean,
     stopTime: fmi2Real,
 ) -> fmi2Status {
     unsafe {
         with::<M>(c, "fmi2SetupExperiment", |i| {
-            i.setup_experiment(startTime, (stopTimeDefined != 0).then_some(stopTime))
+            i.setup_experiment(
+                startTime,
+                (stopTimeDefined != 0).then_some(stopTime),
+                (toleranceDefined != 0).then_some(tolerance),
+            )
         })
     }
 }
 
-pub unsafe fn fmi2EnterInitializationMode<M: SlaveModel>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn fmi2EnterInitializationMode<M: CoSimulation>(c: fmi2Component) -> fmi2Status {
     unsafe {
         with::<M>(c, "fmi2EnterInitializationMode", |i| {
             i.enter_initialization_mode()
@@ -159,7 +163,7 @@ pub unsafe fn fmi2EnterInitializationMode<M: SlaveModel>(c: fmi2Component) -> fm
     }
 }
 
-pub unsafe fn fmi2ExitInitializationMode<M: SlaveModel>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn fmi2ExitInitializationMode<M: CoSimulation>(c: fmi2Component) -> fmi2Status {
     unsafe {
         with::<M>(c, "fmi2ExitInitializationMode", |i| {
             i.exit_initialization_mode()
@@ -167,10 +171,10 @@ pub unsafe fn fmi2ExitInitializationMode<M: SlaveModel>(c: fmi2Component) -> fmi
     }
 }
 
-pub unsafe fn fmi2Terminate<M: SlaveModel>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn fmi2Terminate<M: CoSimulation>(c: fmi2Component) -> fmi2Status {
     unsafe { with::<M>(c, "fmi2Terminate", |i| i.terminate()) }
 }
 
-pub unsafe fn fmi2Reset<M: SlaveModel>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn fmi2Reset<M: CoSimulation>(c: fmi2Component) -> fmi2Status {
     unsafe { with::<M>(c, "fmi2Reset", |i| i.reset()) }
 }

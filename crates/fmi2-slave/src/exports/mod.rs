@@ -14,9 +14,10 @@ use std::sync::Mutex;
 use fmi_sys::fmi2::*;
 
 use crate::instance::{Instance, SavedState, Status};
-use crate::logging::{LogCategory, Logger};
-use crate::variables::{BaseType, ModelInfo};
-use crate::SlaveModel;
+use crate::logging::Logger;
+use fmi_core::variables::{BaseType, ModelInfo};
+use fmi_core::CoSimulation;
+use fmi_core::LogCategory;
 
 /// Addresses of the live instances of this process.
 pub(super) static LIVE: Mutex<BTreeSet<usize>> = Mutex::new(BTreeSet::new());
@@ -84,7 +85,7 @@ pub(super) fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
 }
 
 /// Runs `body` on the live instance `c`, turning a panic into fmi2Fatal.
-pub(super) unsafe fn with<M: SlaveModel>(
+pub(super) unsafe fn with<M: CoSimulation>(
     c: fmi2Component,
     function: &str,
     body: impl FnOnce(&mut Instance<M>) -> Status,

@@ -4,7 +4,7 @@ use super::*;
 
 macro_rules! getter {
     ($fname:ident, $cty:ty, $base:expr, $read:expr) => {
-        pub unsafe fn $fname<M: SlaveModel>(
+        pub unsafe fn $fname<M: CoSimulation>(
             c: fmi2Component,
             vr: *const fmi2ValueReference,
             nvr: usize,
@@ -24,7 +24,7 @@ macro_rules! getter {
 
 macro_rules! setter {
     ($fname:ident, $cty:ty, $base:expr, $write:expr) => {
-        pub unsafe fn $fname<M: SlaveModel>(
+        pub unsafe fn $fname<M: CoSimulation>(
             c: fmi2Component,
             vr: *const fmi2ValueReference,
             nvr: usize,
@@ -42,27 +42,27 @@ macro_rules! setter {
     };
 }
 
-getter!(fmi2GetReal, fmi2Real, BaseType::Real, |m: &M, vr| m
-    .get_real(vr));
-getter!(
-    fmi2GetInteger,
-    fmi2Integer,
-    BaseType::Integer,
-    |m: &M, vr| m.get_integer(vr)
-);
+getter!(fmi2GetReal, fmi2Real, BaseType::Float64, |m: &M, vr| m
+    .get_float64(vr));
+getter!(fmi2GetInteger, fmi2Integer, BaseType::Int32, |m: &M, vr| m
+    .get_int32(vr));
 getter!(
     fmi2GetBoolean,
     fmi2Boolean,
     BaseType::Boolean,
     |m: &M, vr| m.get_boolean(vr).map(fmi2Boolean::from)
 );
-setter!(fmi2SetReal, fmi2Real, BaseType::Real, |m: &mut M, vr, v| m
-    .set_real(vr, v));
+setter!(
+    fmi2SetReal,
+    fmi2Real,
+    BaseType::Float64,
+    |m: &mut M, vr, v| m.set_float64(vr, v)
+);
 setter!(
     fmi2SetInteger,
     fmi2Integer,
-    BaseType::Integer,
-    |m: &mut M, vr, v| m.set_integer(vr, v)
+    BaseType::Int32,
+    |m: &mut M, vr, v| m.set_int32(vr, v)
 );
 setter!(
     fmi2SetBoolean,
@@ -71,7 +71,7 @@ setter!(
     |m: &mut M, vr, v| m.set_boolean(vr, v != 0)
 );
 
-pub unsafe fn fmi2GetString<M: SlaveModel>(
+pub unsafe fn fmi2GetString<M: CoSimulation>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -94,7 +94,7 @@ pub unsafe fn fmi2GetString<M: SlaveModel>(
     }
 }
 
-pub unsafe fn fmi2SetString<M: SlaveModel>(
+pub unsafe fn fmi2SetString<M: CoSimulation>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -117,7 +117,7 @@ pub unsafe fn fmi2SetString<M: SlaveModel>(
     }
 }
 
-pub unsafe fn fmi2GetDirectionalDerivative<M: SlaveModel>(
+pub unsafe fn fmi2GetDirectionalDerivative<M: CoSimulation>(
     c: fmi2Component,
     _vUnknown_ref: *const fmi2ValueReference,
     _nUnknown: usize,
@@ -136,7 +136,7 @@ pub unsafe fn fmi2GetDirectionalDerivative<M: SlaveModel>(
     }
 }
 
-pub unsafe fn fmi2SetRealInputDerivatives<M: SlaveModel>(
+pub unsafe fn fmi2SetRealInputDerivatives<M: CoSimulation>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -153,7 +153,7 @@ pub unsafe fn fmi2SetRealInputDerivatives<M: SlaveModel>(
     }
 }
 
-pub unsafe fn fmi2GetRealOutputDerivatives<M: SlaveModel>(
+pub unsafe fn fmi2GetRealOutputDerivatives<M: CoSimulation>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,

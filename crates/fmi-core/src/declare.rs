@@ -7,10 +7,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::codes::Code;
 use crate::variables::{Causality, Kind};
-use crate::SlaveModel;
+use crate::{Interface, Model};
 
-/// A Real input: the value the host set and its time derivatives of orders 1–3 for the coming
-/// step (`fmi2SetRealInputDerivatives`).
+/// A Float64 input: the value the host set and its time derivatives of orders 1–3 for the coming
+/// step (FMI 2.0 Co-Simulation's input derivatives).
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
 pub struct RealInput {
     /// The value.
@@ -24,7 +24,7 @@ impl RealInput {
     pub const MAX_DERIVATIVE_ORDER: i32 = 3;
 }
 
-/// What the declared Real inputs of a model (`input(…)` rows) need of it.
+/// What the declared Float64 inputs of a model (`input(…)` rows) need of it.
 pub trait InputRules {
     /// The bound of an input's derivative of order n is the bound of its value times this
     /// rate to the n [1/s].
@@ -74,9 +74,9 @@ impl<E> Field<i32> for Code<E> {
 /// Checks what the compiler cannot see of a model's declarations: unique names, a
 /// description for each, units among the unit definitions, and start values equal to what
 /// a new model reports (the model's defaults and the table cannot drift apart).
-pub fn check_declarations<M: SlaveModel>() -> Result<(), String> {
+pub fn check_declarations<M: Model>() -> Result<(), String> {
     let info = M::info();
-    let model = M::new();
+    let model = M::new(Interface::CoSimulation);
     let mut names: Vec<&str> = info.variables.iter().map(|v| v.name).collect();
     names.sort_unstable();
     if let Some(w) = names.windows(2).find(|w| w[0] == w[1]) {
@@ -94,8 +94,8 @@ pub fn check_declarations<M: SlaveModel>() -> Result<(), String> {
         }
         let settable = matches!(v.causality, Causality::Parameter | Causality::Input);
         let agrees = match v.kind {
-            Kind::Real(Some(s)) => model.get_real(r)?.to_bits() == s.to_bits(),
-            Kind::Integer(Some(s)) => model.get_integer(r)? == s,
+            Kind::Float64(Some(s)) => model.get_float64(r)?.to_bits() == s.to_bits(),
+            Kind::Int32(Some(s)) => model.get_int32(r)? == s,
             Kind::Boolean(Some(s)) => model.get_boolean(r)? == s,
             _ if settable => return Err(format!("{} has no start value", v.name)),
             _ => true,
@@ -117,7 +117,7 @@ pub fn check_declarations<M: SlaveModel>() -> Result<(), String> {
 /// name: Type(start) = value_reference, Causality attribute(…)… => access(…);
 /// ```
 ///
-/// - `Type` is `Real`, `Integer` or `Boolean`; `(start)` is required for parameters and
+/// - `Type` is `Float64`, `Int32` or `Boolean`; `(start)` is required for parameters and
 ///   inputs. `Causality` is `Parameter`, `CalculatedParameter`, `Input` or `Output`; the
 ///   variability follows from it (see [`Variable::new`](crate::variables::Variable::new)).
 /// - The attributes are the builder methods of [`Variable`](crate::variables::Variable):
@@ -126,17 +126,17 @@ pub fn check_declarations<M: SlaveModel>() -> Result<(), String> {
 /// - The access says how the model reads and writes it, `m` being the model:
 ///   - `field(a.b.c)`: the field `m.a.b.c` ([`Field`]), read and written in place;
 ///   - `get(|m| expr)`: read only, `expr` a `Result` of the value;
-///   - `jet(|m, n| expr)`: a Real output read only, `expr` the `Result` of its time
+///   - `jet(|m, n| expr)`: a Float64 output read only, `expr` the `Result` of its time
 ///     derivative of order `n` (0: the value);
-///   - `input(a.b.c, max)`: a Real input held in the [`RealInput`] `m.a.b.c`, |value| ≤ `max`
+///   - `input(a.b.c, max)`: a Float64 input held in the [`RealInput`] `m.a.b.c`, |value| ≤ `max`
 ///     and its derivatives bounded by `max` times [`InputRules::DERIVATIVE_RATE`] to their
 ///     order; [`InputRules::input_changed`] runs after each set.
 ///
 /// It generates, in the invoking module, `mod vr` (each value reference as a `u32` constant
 /// named as the variable), `mod var` (each [`Variable`](crate::variables::Variable), named as
 /// itself), `static VARIABLES` (the table, sorted by value reference: the build fails
-/// otherwise) and, on the model, `read_real`, `read_integer`, `read_boolean`, `write_real`,
-/// `write_integer`, `write_boolean`, `write_real_input_derivative`, `read_real_derivative`
+/// otherwise) and, on the model, `read_float64`, `read_int32`, `read_boolean`, `write_float64`,
+/// `write_int32`, `write_boolean`, `write_input_derivative`, `read_float64_derivative`
 /// (of `jet` rows) and `each_input` (visits the inputs with their name, unit and bound): a
 /// `match` on the value reference per type, with the messages of the layer for value
 /// references without such a variable.
@@ -183,37 +183,44 @@ macro_rules! variables {
     };
 }
 
-/// Inside `impl SlaveModel for M`: the seven value-reference methods of
-/// [`SlaveModel`](crate::SlaveModel) (get, set and input derivatives) as the dispatch that
-/// [`variables!`] generated on `M`.
+/// Inside `impl Model for M`: the six get and set methods of [`Model`](crate::Model) as the
+/// dispatch that [`variables!`] generated on `M`.
 #[macro_export]
 macro_rules! variable_methods {
     () => {
-        fn get_real(&self, r: u32) -> ::std::result::Result<f64, String> {
-            self.read_real(r)
+        fn get_float64(&self, r: u32) -> ::std::result::Result<f64, String> {
+            self.read_float64(r)
         }
-        fn get_integer(&self, r: u32) -> ::std::result::Result<i32, String> {
-            self.read_integer(r)
+        fn get_int32(&self, r: u32) -> ::std::result::Result<i32, String> {
+            self.read_int32(r)
         }
         fn get_boolean(&self, r: u32) -> ::std::result::Result<bool, String> {
             self.read_boolean(r)
         }
-        fn set_real(&mut self, r: u32, v: f64) -> ::std::result::Result<(), String> {
-            self.write_real(r, v)
+        fn set_float64(&mut self, r: u32, v: f64) -> ::std::result::Result<(), String> {
+            self.write_float64(r, v)
         }
-        fn set_integer(&mut self, r: u32, v: i32) -> ::std::result::Result<(), String> {
-            self.write_integer(r, v)
+        fn set_int32(&mut self, r: u32, v: i32) -> ::std::result::Result<(), String> {
+            self.write_int32(r, v)
         }
         fn set_boolean(&mut self, r: u32, v: bool) -> ::std::result::Result<(), String> {
             self.write_boolean(r, v)
         }
-        fn set_real_input_derivative(
+    };
+}
+
+/// Inside `impl CoSimulation for M`:
+/// [`CoSimulation::set_input_derivative`](crate::CoSimulation::set_input_derivative) as the dispatch that [`variables!`] generated.
+#[macro_export]
+macro_rules! input_derivative_method {
+    () => {
+        fn set_input_derivative(
             &mut self,
             r: u32,
             order: i32,
             v: f64,
         ) -> ::std::result::Result<(), String> {
-            self.write_real_input_derivative(r, order, v)
+            self.write_input_derivative(r, order, v)
         }
     };
 }
@@ -234,13 +241,13 @@ macro_rules! __variable_start {
 #[macro_export]
 macro_rules! __variables_dispatch {
     (impl $model:ty; [$($r:tt)*] [$($i:tt)*] [$($b:tt)*]
-        Real $name:ident $access:ident $args:tt, $($rest:tt)*) => {
+        Float64 $name:ident $access:ident $args:tt, $($rest:tt)*) => {
         $crate::__variables_dispatch! {
             impl $model; [$($r)* ($name $access $args)] [$($i)*] [$($b)*] $($rest)*
         }
     };
     (impl $model:ty; [$($r:tt)*] [$($i:tt)*] [$($b:tt)*]
-        Integer $name:ident $access:ident $args:tt, $($rest:tt)*) => {
+        Int32 $name:ident $access:ident $args:tt, $($rest:tt)*) => {
         $crate::__variables_dispatch! {
             impl $model; [$($r)*] [$($i)* ($name $access $args)] [$($b)*] $($rest)*
         }
@@ -264,23 +271,23 @@ macro_rules! __variables_dispatch {
             clippy::needless_question_mark
         )]
         impl $model {
-            /// The value of the Real variable `r`.
+            /// The value of the Float64 variable `r`.
             #[inline]
-            pub(crate) fn read_real(&self, r: u32) -> ::std::result::Result<f64, String> {
+            pub(crate) fn read_float64(&self, r: u32) -> ::std::result::Result<f64, String> {
                 let model = self;
                 match r {
                     $(vr::$rn => $crate::__variable_access!(read model; $ra $rargs),)*
-                    _ => Err(::std::format!("no Real variable with value reference {r}")),
+                    _ => Err(::std::format!("no Float64 variable with value reference {r}")),
                 }
             }
 
-            /// The value of the Integer variable `r`.
+            /// The value of the Int32 variable `r`.
             #[inline]
-            pub(crate) fn read_integer(&self, r: u32) -> ::std::result::Result<i32, String> {
+            pub(crate) fn read_int32(&self, r: u32) -> ::std::result::Result<i32, String> {
                 let model = self;
                 match r {
                     $(vr::$in => $crate::__variable_access!(read model; $ia $iargs),)*
-                    _ => Err(::std::format!("no Integer variable with value reference {r}")),
+                    _ => Err(::std::format!("no Int32 variable with value reference {r}")),
                 }
             }
 
@@ -294,9 +301,9 @@ macro_rules! __variables_dispatch {
                 }
             }
 
-            /// Sets the Real variable `r`.
+            /// Sets the Float64 variable `r`.
             #[inline]
-            pub(crate) fn write_real(
+            pub(crate) fn write_float64(
                 &mut self,
                 r: u32,
                 v: f64,
@@ -308,9 +315,9 @@ macro_rules! __variables_dispatch {
                 }
             }
 
-            /// Sets the Integer variable `r`.
+            /// Sets the Int32 variable `r`.
             #[inline]
-            pub(crate) fn write_integer(
+            pub(crate) fn write_int32(
                 &mut self,
                 r: u32,
                 v: i32,
@@ -336,8 +343,8 @@ macro_rules! __variables_dispatch {
                 }
             }
 
-            /// Sets the derivative of order `order` of the Real input `r` for the coming step.
-            pub(crate) fn write_real_input_derivative(
+            /// Sets the derivative of order `order` of the Float64 input `r` for the coming step.
+            pub(crate) fn write_input_derivative(
                 &mut self,
                 r: u32,
                 order: i32,
@@ -352,8 +359,8 @@ macro_rules! __variables_dispatch {
                 }
             }
 
-            /// The time derivative of order `order` of the Real output `r` (`jet` rows).
-            pub(crate) fn read_real_derivative(
+            /// The time derivative of order `order` of the Float64 output `r` (`jet` rows).
+            pub(crate) fn read_float64_derivative(
                 &self,
                 r: u32,
                 order: usize,
@@ -361,11 +368,11 @@ macro_rules! __variables_dispatch {
                 let model = self;
                 match r {
                     $(vr::$rn => $crate::__variable_access!(jet model, r, order; $ra $rargs),)*
-                    _ => Err(::std::format!("value reference {r} is not a Real output")),
+                    _ => Err(::std::format!("value reference {r} is not a Float64 output")),
                 }
             }
 
-            /// Calls `visit` with the name, unit, value and bound of each Real input, in the
+            /// Calls `visit` with the name, unit, value and bound of each Float64 input, in the
             /// order of the table, and stops at its first error.
             pub(crate) fn each_input(
                 &self,
@@ -441,7 +448,7 @@ macro_rules! __variable_access {
         $e
     }};
     (jet $m:ident, $r:ident, $o:ident; $other:ident $args:tt) => {
-        Err(::std::format!("value reference {} is not a Real output", $r))
+        Err(::std::format!("value reference {} is not a Float64 output", $r))
     };
 
     (visit $m:ident, $f:ident, $name:ident; input($($p:ident).+, $max:expr)) => {

@@ -34,22 +34,22 @@ pub enum Variability {
 /// Type and start value of a variable.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Kind {
-    /// fmi2Real with an optional start value.
-    Real(Option<f64>),
-    /// fmi2Integer with an optional start value.
-    Integer(Option<i32>),
-    /// fmi2Boolean with an optional start value.
+    /// A 64-bit float (FMI 2.0 Real, FMI 3.0 Float64) with an optional start value.
+    Float64(Option<f64>),
+    /// A 32-bit integer (FMI 2.0 Integer, FMI 3.0 Int32) with an optional start value.
+    Int32(Option<i32>),
+    /// A Boolean with an optional start value.
     Boolean(Option<bool>),
 }
 
 /// The type of a variable without its start value.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BaseType {
-    /// fmi2Real.
-    Real,
-    /// fmi2Integer.
-    Integer,
-    /// fmi2Boolean.
+    /// A 64-bit float.
+    Float64,
+    /// A 32-bit integer.
+    Int32,
+    /// A Boolean.
     Boolean,
 }
 
@@ -57,8 +57,8 @@ impl Kind {
     /// The base type.
     pub fn base(&self) -> BaseType {
         match self {
-            Kind::Real(_) => BaseType::Real,
-            Kind::Integer(_) => BaseType::Integer,
+            Kind::Float64(_) => BaseType::Float64,
+            Kind::Int32(_) => BaseType::Int32,
             Kind::Boolean(_) => BaseType::Boolean,
         }
     }
@@ -81,7 +81,7 @@ pub struct Variable {
     pub unit: Option<&'static str>,
     /// Display unit, if any.
     pub display_unit: Option<&'static str>,
-    /// Inclusive bounds (Real or Integer), if any.
+    /// Inclusive bounds (Float64 or Int32), if any.
     pub range: Option<(f64, f64)>,
     /// One-line description.
     pub description: &'static str,
@@ -115,11 +115,11 @@ pub struct ModelInfo {
     pub units: &'static [Unit],
     /// Default experiment (start, stop, step size).
     pub default_experiment: (f64, f64, f64),
-    /// Largest order served by fmi2GetRealOutputDerivatives.
+    /// Largest order of the output derivatives a Co-Simulation step serves.
     pub max_output_derivative_order: u32,
     /// What the model logs under `logEvents` (the category's description).
     pub events_description: &'static str,
-    /// `generationTool` of modelDescription.xml: the model's crate and version
+    /// The model's part of `generationTool`: its crate and version
     /// ([`generation_tool!`](crate::generation_tool)).
     pub generation_tool: &'static str,
 }
@@ -163,21 +163,12 @@ impl Variability {
 }
 
 impl Kind {
-    /// The element name of the type: `Real`, `Integer` or `Boolean`.
-    pub const fn type_name(&self) -> &'static str {
-        match self {
-            Kind::Real(_) => "Real",
-            Kind::Integer(_) => "Integer",
-            Kind::Boolean(_) => "Boolean",
-        }
-    }
-
     /// The start value as modelDescription.xml writes it (shortest round-trip text for a
-    /// Real), empty without one.
+    /// float), empty without one.
     pub fn start_text(&self) -> String {
         match self {
-            Kind::Real(s) => s.map(|x| format!("{x:?}")).unwrap_or_default(),
-            Kind::Integer(s) => s.map(|x| x.to_string()).unwrap_or_default(),
+            Kind::Float64(s) => s.map(|x| format!("{x:?}")).unwrap_or_default(),
+            Kind::Int32(s) => s.map(|x| x.to_string()).unwrap_or_default(),
             Kind::Boolean(s) => s.map(|x| x.to_string()).unwrap_or_default(),
         }
     }
@@ -188,8 +179,8 @@ impl Kind {
 /// attribute. Each is `const`, so a misuse (a range on a Boolean) fails the build.
 impl Variable {
     /// A variable without unit, range or description. Its variability follows from the
-    /// causality: fixed for (calculated) parameters, continuous for Real inputs and outputs,
-    /// discrete for the others (FMI 2.0 allows nothing else for Integer and Boolean).
+    /// causality: fixed for (calculated) parameters, continuous for Float64 inputs and outputs,
+    /// discrete for the others (FMI allows nothing else for integers and Booleans).
     pub const fn new(
         name: &'static str,
         value_reference: u32,
@@ -198,7 +189,7 @@ impl Variable {
     ) -> Self {
         let variability = match (causality, kind) {
             (Causality::Parameter | Causality::CalculatedParameter, _) => Variability::Fixed,
-            (_, Kind::Real(_)) => Variability::Continuous,
+            (_, Kind::Float64(_)) => Variability::Continuous,
             _ => Variability::Discrete,
         };
         Variable {
@@ -232,7 +223,7 @@ impl Variable {
         self
     }
 
-    /// With inclusive bounds (Real or Integer).
+    /// With inclusive bounds (Float64 or Int32).
     pub const fn range(mut self, lo: f64, hi: f64) -> Self {
         assert!(
             !matches!(self.kind, Kind::Boolean(_)),
@@ -242,21 +233,21 @@ impl Variable {
         self
     }
 
-    /// A Real output that changes only at events.
+    /// A Float64 output that changes only at events.
     pub const fn discrete(mut self) -> Self {
         self.variability = Variability::Discrete;
         self
     }
 
-    /// An Integer selecting one of the codes of an enumeration: its start value (the first
+    /// An Int32 selecting one of the codes of an enumeration: its start value (the first
     /// code), range and description come from the code table
     /// ([`integer_codes!`](crate::integer_codes!)).
     pub const fn codes(mut self, codes: Codes) -> Self {
         assert!(
-            matches!(self.kind, Kind::Integer(_)),
-            "only an Integer variable selects codes"
+            matches!(self.kind, Kind::Int32(_)),
+            "only an Int32 variable selects codes"
         );
-        self.kind = Kind::Integer(Some(codes.start()));
+        self.kind = Kind::Int32(Some(codes.start()));
         self.range = Some(codes.range());
         self.description = codes.description;
         self

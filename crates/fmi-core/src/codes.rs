@@ -1,4 +1,4 @@
-//! Integer variables that select a variant of a Rust enumeration: the code of each variant is
+//! Int32 variables that select a variant of a Rust enumeration: the code of each variant is
 //! written once ([`integer_codes!`](crate::integer_codes!)), and the variable's range,
 //! description and the message refusing another code all follow from that table.
 
@@ -55,7 +55,7 @@ impl Codes {
     }
 }
 
-/// An enumeration selected by the code of an Integer variable (implemented by
+/// An enumeration selected by the code of an Int32 variable (implemented by
 /// [`integer_codes!`](crate::integer_codes!)).
 pub trait IntegerEnum: Copy + Sized {
     /// The code table.
@@ -66,7 +66,7 @@ pub trait IntegerEnum: Copy + Sized {
     fn code(self) -> i32;
 }
 
-/// The code of an Integer variable as the host set it, typed by the enumeration it selects. A
+/// The code of an Int32 variable as the host set it, typed by the enumeration it selects. A
 /// parameter may hold an invalid code until the model initializes, which then refuses it with
 /// [`Code::decode`]; it is serialized as the bare `i32`.
 pub struct Code<E> {
@@ -149,7 +149,7 @@ impl<'de, E> Deserialize<'de> for Code<E> {
 /// description `code: meaning; …`). The first variant is the start value.
 ///
 /// ```text
-/// fmi2_slave::integer_codes! {
+/// fmi_core::integer_codes! {
 ///     impl Method {
 ///         0 => Exact("exact"): "exact piecewise closed form",
 ///         1 => PaperRk4("paper RK4"): "the paper's fixed-step RK4",

@@ -16,7 +16,8 @@ use crate::solver::{Advance, Event, Mode, Outputs, Simulator, SolverState};
 use fmi_core::checks::{restore_model_state, save_model_state};
 use fmi_core::variables::{BaseType, Causality, InputRules, ModelInfo};
 use fmi_core::{
-    CoSimulation, Experiment, Interface, Log, LogCategory, Model, StepEnd, StepReport, StepStop,
+    CoSimulation, Experiment, Interface, Log, LogCategory, Model, ModelExchange, StepEnd,
+    StepReport, StepStop,
 };
 use settings::Settings;
 pub use variables::{var, vr, ContactLossAction, INFO, VARIABLES};
@@ -417,6 +418,9 @@ impl Model for FrictionWedge {
         Ok(m)
     }
 }
+
+/// Co-Simulation only (`model_exchange: None`).
+impl ModelExchange for FrictionWedge {}
 
 impl CoSimulation for FrictionWedge {
     fn do_step(&mut self, h: f64, stop: StepStop, log: Log) -> Result<StepReport, String> {

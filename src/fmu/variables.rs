@@ -284,4 +284,5 @@ pub static INFO: ModelInfo = ModelInfo {
     events_description: "Every stick/slip mode switch, with its time, kind and bolster \
                          displacement",
     generation_tool: fmi_core::generation_tool!(),
+    model_exchange: None,
 };

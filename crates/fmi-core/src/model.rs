@@ -183,30 +183,46 @@ pub struct DiscreteUpdate {
     pub warning: bool,
 }
 
-/// A model whose continuous states a host integrates. No front end drives it yet; its
-/// methods are the FMI Model Exchange calls, version-neutral.
+/// A model whose continuous states a host integrates. Its states and their derivatives are
+/// declared in the variable table ([`crate::variables::Variable::derivative_of`]) and its
+/// number of event indicators in [`ModelInfo::model_exchange`]; a model without a Model
+/// Exchange interface (`model_exchange: None`) implements this trait with the defaults, which
+/// a front end never calls. `x`, `dx`, `z` and `n` have the lengths the declarations give.
 pub trait ModelExchange: Model {
-    /// Number of continuous states.
-    const CONTINUOUS_STATES: usize;
-    /// Number of event indicators.
-    const EVENT_INDICATORS: usize;
-    /// (state, derivative) value references in state order.
-    fn states() -> &'static [(u32, u32)];
-    /// Sets the time of the next evaluation [s].
-    fn set_time(&mut self, time: f64) -> Result<(), String>;
+    /// Sets the time of the next evaluation [s]: finite and bounded, else refused with the
+    /// model unchanged.
+    fn set_time(&mut self, _time: f64) -> Result<(), String> {
+        Err(NO_MODEL_EXCHANGE.into())
+    }
     /// Writes the continuous states into `x`.
-    fn continuous_states(&self, x: &mut [f64]);
+    fn continuous_states(&self, _x: &mut [f64]) -> Result<(), String> {
+        Err(NO_MODEL_EXCHANGE.into())
+    }
     /// Sets the continuous states; refuses non-finite or unbounded values with the model
     /// unchanged. Never changes a discrete state.
-    fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), String>;
-    /// Nominal magnitudes of the continuous states.
-    fn nominals(&self, n: &mut [f64]);
+    fn set_continuous_states(&mut self, _x: &[f64]) -> Result<(), String> {
+        Err(NO_MODEL_EXCHANGE.into())
+    }
+    /// Nominal magnitudes of the continuous states (positive).
+    fn nominals(&self, _n: &mut [f64]) -> Result<(), String> {
+        Err(NO_MODEL_EXCHANGE.into())
+    }
     /// The state derivatives at the current time, states and inputs (a pure function: hosts
     /// evaluate it at earlier times too).
-    fn derivatives(&self, dx: &mut [f64]) -> Result<(), String>;
-    /// The event indicators (an event is a sign change).
-    fn event_indicators(&self, z: &mut [f64]) -> Result<(), String>;
+    fn derivatives(&self, _dx: &mut [f64]) -> Result<(), String> {
+        Err(NO_MODEL_EXCHANGE.into())
+    }
+    /// The event indicators: an event is a change of sign.
+    fn event_indicators(&self, _z: &mut [f64]) -> Result<(), String> {
+        Err(NO_MODEL_EXCHANGE.into())
+    }
+    /// After an accepted integrator step: `true` asks the host for event mode now.
+    fn completed_integrator_step(&mut self, _log: Log) -> Result<bool, String> {
+        Ok(false)
+    }
 }
+
+const NO_MODEL_EXCHANGE: &str = "this model has no Model Exchange interface";
 
 /// Runs `step` on a copy of `model` and keeps the copy only when the step succeeds with every
 /// Float64 output finite: a [`CoSimulation::do_step`] with the transaction it promises, for a

@@ -7,7 +7,7 @@ pub use crate::codes::{Code, Codes, IntegerEnum};
 pub use crate::declare::derivative_rate;
 pub use crate::declare::{check_declarations, Field, InputRules, RealInput};
 
-/// FMI 2.0 causality.
+/// Causality.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Causality {
     /// Set by the user before initialization.
@@ -18,9 +18,11 @@ pub enum Causality {
     Input,
     /// Computed by the FMU.
     Output,
+    /// Computed by the FMU, not an output (a state derivative, an integral that is a state).
+    Local,
 }
 
-/// FMI 2.0 variability.
+/// Variability.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Variability {
     /// Constant after initialization.
@@ -85,6 +87,8 @@ pub struct Variable {
     pub range: Option<(f64, f64)>,
     /// One-line description.
     pub description: &'static str,
+    /// The value reference of the continuous state this variable is the time derivative of.
+    pub derivative_of: Option<u32>,
 }
 
 /// A unit definition with its SI base-unit exponents (kg, m, s) and display units.
@@ -122,6 +126,16 @@ pub struct ModelInfo {
     /// The model's part of `generationTool`: its crate and version
     /// ([`generation_tool!`](crate::generation_tool)).
     pub generation_tool: &'static str,
+    /// The Model Exchange interface, if the model has one (its continuous states are the
+    /// variables that a variable is [`Variable::derivative_of`], in the order of those).
+    pub model_exchange: Option<ModelExchangeInfo>,
+}
+
+/// What a Model Exchange interface declares besides its variables.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ModelExchangeInfo {
+    /// Number of event indicators.
+    pub event_indicators: usize,
 }
 
 impl ModelInfo {
@@ -137,6 +151,16 @@ impl ModelInfo {
     pub fn by_name(&self, name: &str) -> Option<&'static Variable> {
         self.variables.iter().find(|v| v.name == name)
     }
+
+    /// The state derivatives, in the order of the continuous states.
+    pub fn derivatives(&self) -> impl Iterator<Item = &'static Variable> {
+        self.variables.iter().filter(|v| v.derivative_of.is_some())
+    }
+
+    /// Number of continuous states.
+    pub fn continuous_states(&self) -> usize {
+        self.derivatives().count()
+    }
 }
 
 impl Causality {
@@ -147,6 +171,7 @@ impl Causality {
             Causality::CalculatedParameter => "calculatedParameter",
             Causality::Input => "input",
             Causality::Output => "output",
+            Causality::Local => "local",
         }
     }
 }
@@ -202,6 +227,7 @@ impl Variable {
             display_unit: None,
             range: None,
             description: "",
+            derivative_of: None,
         }
     }
 
@@ -230,6 +256,16 @@ impl Variable {
             "a Boolean variable has no range"
         );
         self.range = Some((lo, hi));
+        self
+    }
+
+    /// The time derivative of the continuous state with value reference `state`.
+    pub const fn derivative(mut self, state: u32) -> Self {
+        assert!(
+            matches!(self.kind, Kind::Float64(_)),
+            "only a Float64 variable is a derivative"
+        );
+        self.derivative_of = Some(state);
         self
     }
 

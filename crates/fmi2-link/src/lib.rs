@@ -1,4 +1,4 @@
-//! The one list of the 34 functions of the FMI 2.0 Co-Simulation API ([`fmi2_functions!`],
+//! The one list of the 44 functions of the FMI 2.0 API, Co-Simulation and Model Exchange ([`fmi2_functions!`],
 //! which `fmi2_slave::export_fmi2!` exports), and a build-script helper for the cdylibs that
 //! hides every dynamic symbol but those (fmi-sys exports a stray `callback_log`). A linker
 //! version script on Linux; `--exclude-symbols` with MinGW (where rustc's own export list
@@ -9,7 +9,8 @@
 //! Call [`export_only_fmi2`] from the `build.rs` of the crate that builds the cdylib:
 //! `cargo:rustc-cdylib-link-arg` applies only to the package whose build script prints it.
 
-/// The 34 functions of the FMI 2.0 Co-Simulation API, the one list of them: invokes
+/// The 44 functions of the FMI 2.0 API (34 of Co-Simulation, 10 more of Model Exchange), the
+/// one list of them: invokes
 /// `callback! { fn name(arg: Type, …) -> Return; … }` with each signature, the types named as
 /// in `fmi2Functions.h` (`fmi2Component`, `fmi2Real`, …, and `c_char`) and resolved where the
 /// callback expands. It gives [`FMI2_FUNCTIONS`] here and the `#[no_mangle]` exports of
@@ -102,6 +103,29 @@ macro_rules! fmi2_functions {
             nvr: usize,
             order: *const fmi2Integer,
             value: *mut fmi2Real,
+        ) -> fmi2Status;
+        fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status;
+        fn fmi2NewDiscreteStates(c: fmi2Component, eventInfo: *mut fmi2EventInfo) -> fmi2Status;
+        fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status;
+        fn fmi2CompletedIntegratorStep(
+            c: fmi2Component,
+            noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
+            enterEventMode: *mut fmi2Boolean,
+            terminateSimulation: *mut fmi2Boolean,
+        ) -> fmi2Status;
+        fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2Status;
+        fn fmi2SetContinuousStates(c: fmi2Component, x: *const fmi2Real, nx: usize) -> fmi2Status;
+        fn fmi2GetDerivatives(c: fmi2Component, derivatives: *mut fmi2Real, nx: usize) -> fmi2Status;
+        fn fmi2GetEventIndicators(
+            c: fmi2Component,
+            eventIndicators: *mut fmi2Real,
+            ni: usize,
+        ) -> fmi2Status;
+        fn fmi2GetContinuousStates(c: fmi2Component, x: *mut fmi2Real, nx: usize) -> fmi2Status;
+        fn fmi2GetNominalsOfContinuousStates(
+            c: fmi2Component,
+            x_nominal: *mut fmi2Real,
+            nx: usize,
         ) -> fmi2Status;
         fn fmi2DoStep(
             c: fmi2Component,
@@ -217,12 +241,12 @@ pub fn export_only_fmi2() {
 #[cfg(test)]
 mod tests {
     #[test]
-    fn the_34_functions_are_listed_once() {
-        assert_eq!(super::FMI2_FUNCTIONS.len(), 34);
+    fn the_44_functions_are_listed_once() {
+        assert_eq!(super::FMI2_FUNCTIONS.len(), 44);
         let mut names = super::FMI2_FUNCTIONS.to_vec();
         names.sort_unstable();
         names.dedup();
-        assert_eq!(names.len(), 34);
+        assert_eq!(names.len(), 44);
     }
 
     #[test]

@@ -1,9 +1,9 @@
-//! The FMI 2.0 Co-Simulation front end: a generic slave (instance state machine, value-reference
-//! checks, logging through the host's callback, FMU state, the C API) driving any
-//! [`fmi_core::CoSimulation`] model. It knows nothing of the models it drives: a model crate
-//! declares its variables with `fmi_core::variables!`, implements the contract of `fmi_core`
-//! and invokes [`export_fmi2!`] once in its cdylib to get the 34 `extern "C"` functions of FMI
-//! 2.0 Co-Simulation.
+//! The FMI 2.0 front end, Co-Simulation and Model Exchange: a generic instance (state machine,
+//! value-reference checks, logging through the host's callback, FMU state, the C API) driving
+//! any [`Fmi2Model`]. It knows nothing of the models it drives: a model crate declares its
+//! variables with `fmi_core::variables!`, implements the contract of `fmi_core` and invokes
+//! [`export_fmi2!`] once in its cdylib to get the 44 `extern "C"` functions of FMI 2.0 (the
+//! Model Exchange ones refuse a model that declares no Model Exchange interface).
 
 pub mod docs;
 #[doc(hidden)]
@@ -13,14 +13,21 @@ mod logging;
 mod machine;
 pub mod model_description;
 
+/// What the FMI 2.0 front end drives: a model of both interfaces of the contract (a model
+/// without Model Exchange implements `ModelExchange` with its defaults and declares
+/// `model_exchange: None`).
+pub trait Fmi2Model: fmi_core::CoSimulation + fmi_core::ModelExchange {}
+
+impl<M: fmi_core::CoSimulation + fmi_core::ModelExchange> Fmi2Model for M {}
+
 #[doc(hidden)]
 pub use fmi_sys;
 
 #[doc(hidden)]
 pub use fmi2_link;
 
-/// Exports the 34 functions of the FMI 2.0 Co-Simulation C API for the model type `$model`
-/// (an [`fmi_core::CoSimulation`]). Invoke it exactly once per cdylib: the symbols are `#[no_mangle]`.
+/// Exports the 44 functions of the FMI 2.0 C API for the model type `$model`
+/// (an [`Fmi2Model`]). Invoke it exactly once per cdylib: the symbols are `#[no_mangle]`.
 /// Every function runs inside `catch_unwind` and checks its instance pointer against the
 /// live instances of the library. The functions and their signatures are those of
 /// `fmi2_link::fmi2_functions!`, each calling the generic function of the same name in

@@ -1,9 +1,11 @@
-//! The FMI 2.0 Co-Simulation state machine: its states, the states each function may be
-//! called in (per-function masks) and the status codes.
+//! The FMI 2.0 state machine of both interfaces (Co-Simulation and Model Exchange): its
+//! states, the states each function may be called in (per-function masks) and the status
+//! codes.
 
 use serde::{Deserialize, Serialize};
 
-/// The states of an FMI 2.0 Co-Simulation slave.
+/// The states of an FMI 2.0 instance (the Co-Simulation ones, then Model Exchange's own;
+/// serialized by position in the FMU state).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum MachineState {
     /// After fmi2Instantiate or fmi2Reset.
@@ -22,6 +24,10 @@ pub enum MachineState {
     Error,
     /// After a panic or fmi2Fatal: only fmi2FreeInstance.
     Fatal,
+    /// Model Exchange: after initialization or fmi2EnterEventMode.
+    EventMode,
+    /// Model Exchange: between fmi2EnterContinuousTimeMode and the next event.
+    ContinuousTimeMode,
 }
 
 impl MachineState {
@@ -54,6 +60,8 @@ pub mod allowed {
         S::StepCanceled,
         S::Terminated,
         S::Error,
+        S::EventMode,
+        S::ContinuousTimeMode,
     ]);
     /// fmi2SetupExperiment, fmi2EnterInitializationMode.
     pub const INSTANTIATED: u32 = m(&[S::Instantiated]);
@@ -62,7 +70,14 @@ pub mod allowed {
     /// fmi2DoStep.
     pub const STEP: u32 = m(&[S::StepComplete]);
     /// fmi2Terminate.
-    pub const TERMINATE: u32 = m(&[S::StepComplete, S::StepFailed, S::StepCanceled, S::Error]);
+    pub const TERMINATE: u32 = m(&[
+        S::StepComplete,
+        S::StepFailed,
+        S::StepCanceled,
+        S::Error,
+        S::EventMode,
+        S::ContinuousTimeMode,
+    ]);
     /// fmi2Get* of variables.
     pub const GET: u32 = m(&[
         S::InitializationMode,
@@ -71,9 +86,35 @@ pub mod allowed {
         S::StepCanceled,
         S::Terminated,
         S::Error,
+        S::EventMode,
+        S::ContinuousTimeMode,
     ]);
-    /// fmi2Set* of variables.
-    pub const SET: u32 = m(&[S::Instantiated, S::InitializationMode, S::StepComplete]);
+    /// fmi2Set* of variables (which variables: `Instance::set`).
+    pub const SET: u32 = m(&[
+        S::Instantiated,
+        S::InitializationMode,
+        S::StepComplete,
+        S::EventMode,
+        S::ContinuousTimeMode,
+    ]);
+    /// fmi2SetTime.
+    pub const SET_TIME: u32 = m(&[S::EventMode, S::ContinuousTimeMode]);
+    /// fmi2EnterEventMode.
+    pub const ENTER_EVENT_MODE: u32 = m(&[S::EventMode, S::ContinuousTimeMode]);
+    /// fmi2NewDiscreteStates, fmi2EnterContinuousTimeMode.
+    pub const EVENT_MODE: u32 = m(&[S::EventMode]);
+    /// fmi2SetContinuousStates, fmi2CompletedIntegratorStep.
+    pub const CONTINUOUS_TIME_MODE: u32 = m(&[S::ContinuousTimeMode]);
+    /// fmi2GetDerivatives, fmi2GetEventIndicators, fmi2GetContinuousStates.
+    pub const ME_GET: u32 = m(&[S::EventMode, S::ContinuousTimeMode, S::Terminated, S::Error]);
+    /// fmi2GetNominalsOfContinuousStates.
+    pub const NOMINALS: u32 = m(&[
+        S::Instantiated,
+        S::EventMode,
+        S::ContinuousTimeMode,
+        S::Terminated,
+        S::Error,
+    ]);
     /// fmi2GetRealOutputDerivatives.
     pub const OUTPUT_DERIVATIVES: u32 = m(&[
         S::StepComplete,
@@ -120,5 +161,7 @@ pub fn name(state: MachineState) -> &'static str {
         MachineState::Terminated => "Terminated",
         MachineState::Error => "Error",
         MachineState::Fatal => "Fatal",
+        MachineState::EventMode => "EventMode",
+        MachineState::ContinuousTimeMode => "ContinuousTimeMode",
     }
 }

@@ -76,11 +76,18 @@ fn render(m: &ModelInfo, guid: &str) -> String {
     let _ = writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#);
     let _ = writeln!(
         x,
-        r#"<fmiModelDescription fmiVersion="2.0" modelName="{id}" guid="{guid}" description="{}" version="{}" generationTool="{} (fmi2-slave, fmu-build)" variableNamingConvention="structured" numberOfEventIndicators="0">"#,
+        r#"<fmiModelDescription fmiVersion="2.0" modelName="{id}" guid="{guid}" description="{}" version="{}" generationTool="{} (fmi2-slave, fmu-build)" variableNamingConvention="structured" numberOfEventIndicators="{}">"#,
         escape(m.description),
         m.version,
-        escape(m.generation_tool)
+        escape(m.generation_tool),
+        m.model_exchange.map_or(0, |me| me.event_indicators)
     );
+    if m.model_exchange.is_some() {
+        let _ = writeln!(
+            x,
+            r#"  <ModelExchange modelIdentifier="{id}" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>"#
+        );
+    }
     let _ = writeln!(
         x,
         r#"  <CoSimulation modelIdentifier="{id}" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="{}" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>"#,
@@ -174,6 +181,15 @@ fn render(m: &ModelInfo, guid: &str) -> String {
         if !start.is_empty() {
             let _ = write!(attrs, r#" start="{start}""#);
         }
+        if let Some(state) = v.derivative_of {
+            // 1-based index of the state in ModelVariables.
+            let k = m
+                .variables
+                .iter()
+                .position(|s| s.value_reference == state)
+                .map_or(0, |k| k + 1);
+            let _ = write!(attrs, r#" derivative="{k}""#);
+        }
         let _ = writeln!(x, "      <{}{attrs}/>", type_element(v.kind.base()));
         let _ = writeln!(x, "    </ScalarVariable>");
     }
@@ -193,11 +209,26 @@ fn render(m: &ModelInfo, guid: &str) -> String {
         let _ = writeln!(x, r#"      <Unknown index="{i}"/>"#);
     }
     let _ = writeln!(x, "    </Outputs>");
+    let derivatives = index(&|v| v.derivative_of.is_some());
+    if !derivatives.is_empty() {
+        let _ = writeln!(x, "    <Derivatives>");
+        for i in &derivatives {
+            let _ = writeln!(x, r#"      <Unknown index="{i}"/>"#);
+        }
+        let _ = writeln!(x, "    </Derivatives>");
+    }
+    // Outputs, calculated parameters, and the continuous states and their derivatives (all
+    // calculated at initialization).
+    let is_state = |v: &Variable| {
+        m.derivatives()
+            .any(|d| d.derivative_of == Some(v.value_reference))
+    };
     let initial = index(&|v| {
         matches!(
             v.causality,
             Causality::Output | Causality::CalculatedParameter
-        )
+        ) || v.derivative_of.is_some()
+            || is_state(v)
     });
     let _ = writeln!(x, "    <InitialUnknowns>");
     for i in &initial {

@@ -10,7 +10,9 @@ use std::sync::Mutex;
 
 use fmi2_slave::exports::*;
 use fmi_core::variables::{ModelInfo, Unit};
-use fmi_core::{CoSimulation, Experiment, Interface, Log, Model, StepReport, StepStop};
+use fmi_core::{
+    CoSimulation, Experiment, Interface, Log, Model, ModelExchange, StepReport, StepStop,
+};
 use fmi_sys::fmi2::*;
 
 fmi_core::variables! {
@@ -31,6 +33,7 @@ static INFO: ModelInfo = ModelInfo {
     max_output_derivative_order: 0,
     events_description: "none",
     generation_tool: "fmi2-slave tests",
+    model_exchange: None,
 };
 
 #[derive(Clone, Default)]
@@ -71,6 +74,9 @@ impl Model for Panicky {
         })
     }
 }
+
+/// Co-Simulation only (`model_exchange: None`).
+impl ModelExchange for Panicky {}
 
 impl CoSimulation for Panicky {
     fn do_step(&mut self, h: f64, _: StepStop, _: Log) -> Result<StepReport, String> {
@@ -340,4 +346,32 @@ fn the_declared_table_and_dispatch_agree() {
             .unwrap_err(),
         "value reference 1 is not an input"
     );
+}
+
+/// A model that declares no Model Exchange interface cannot be instantiated as one.
+#[test]
+fn model_exchange_of_a_co_simulation_model_is_refused() {
+    let cb = callbacks();
+    let guid = std::ffi::CString::new(fmi2_slave::model_description::guid(&INFO)).unwrap();
+    let c = unsafe {
+        fmi2Instantiate::<Panicky>(
+            c"me".as_ptr(),
+            fmi2Type_fmi2ModelExchange,
+            guid.as_ptr(),
+            c"file:///".as_ptr(),
+            &cb,
+            0,
+            0,
+        )
+    };
+    assert!(c.is_null());
+    assert_eq!(
+        messages_with(
+            fmi2Status_fmi2Error as i32,
+            "this FMU supports Co-Simulation only (fmuType must be fmi2CoSimulation)"
+        ),
+        1
+    );
+    let xml = fmi2_slave::model_description::xml(&INFO);
+    assert!(!xml.contains("<ModelExchange") && xml.contains(r#"numberOfEventIndicators="0""#));
 }

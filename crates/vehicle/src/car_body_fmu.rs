@@ -11,7 +11,9 @@ use crate::common::limits;
 use crate::common::UNITS;
 use fmi_core::checks::{bounded_input, restore_model_state, save_model_state};
 use fmi_core::variables::{InputRules, ModelInfo, RealInput};
-use fmi_core::{CoSimulation, Experiment, Interface, Log, Model, StepReport, StepStop};
+use fmi_core::{
+    CoSimulation, Experiment, Interface, Log, Model, ModelExchange, StepReport, StepStop,
+};
 
 const INF: f64 = f64::INFINITY;
 
@@ -167,6 +169,7 @@ pub static INFO: ModelInfo = ModelInfo {
     max_output_derivative_order: 0,
     events_description: "Discrete events (the car-body model has none)",
     generation_tool: fmi_core::generation_tool!(),
+    model_exchange: None,
 };
 
 const STATE_VERSION: u16 = 3;
@@ -361,6 +364,9 @@ impl Model for CarBodyFmu {
         })
     }
 }
+
+/// Co-Simulation only (`model_exchange: None`).
+impl ModelExchange for CarBodyFmu {}
 
 impl CoSimulation for CarBodyFmu {
     fn do_step(&mut self, h: f64, _stop: StepStop, _log: Log) -> Result<StepReport, String> {

@@ -10,7 +10,9 @@ use crate::common::UNITS;
 use crate::track::{Track, TrackParameters, MAX_ORDER, SIDE_FRAMES};
 use fmi_core::checks::{restore_model_state, save_model_state};
 use fmi_core::variables::{Causality, ModelInfo};
-use fmi_core::{CoSimulation, Experiment, Interface, Log, Model, StepReport, StepStop};
+use fmi_core::{
+    CoSimulation, Experiment, Interface, Log, Model, ModelExchange, StepReport, StepStop,
+};
 
 const INF: f64 = f64::INFINITY;
 
@@ -111,6 +113,7 @@ pub static INFO: ModelInfo = ModelInfo {
     max_output_derivative_order: 3,
     events_description: "Discrete events (the track model has none)",
     generation_tool: fmi_core::generation_tool!(),
+    model_exchange: None,
 };
 
 const STATE_VERSION: u16 = 1;
@@ -256,6 +259,9 @@ impl Model for TrackFmu {
         Ok(m)
     }
 }
+
+/// Co-Simulation only (`model_exchange: None`).
+impl ModelExchange for TrackFmu {}
 
 impl CoSimulation for TrackFmu {
     fn do_step(&mut self, h: f64, _stop: StepStop, _log: Log) -> Result<StepReport, String> {

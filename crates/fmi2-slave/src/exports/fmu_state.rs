@@ -2,7 +2,7 @@
 
 use super::*;
 
-pub unsafe fn fmi2GetFMUstate<M: CoSimulation>(
+pub unsafe fn fmi2GetFMUstate<M: Fmi2Model>(
     c: fmi2Component,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
@@ -35,7 +35,7 @@ pub unsafe fn fmi2GetFMUstate<M: CoSimulation>(
     }
 }
 
-pub(super) unsafe fn saved<'a, M: CoSimulation>(
+pub(super) unsafe fn saved<'a, M: Fmi2Model>(
     i: &Instance<M>,
     f: &str,
     state: fmi2FMUstate,
@@ -50,7 +50,7 @@ pub(super) unsafe fn saved<'a, M: CoSimulation>(
     Ok(unsafe { &*(state as *const SavedState) })
 }
 
-pub unsafe fn fmi2SetFMUstate<M: CoSimulation>(
+pub unsafe fn fmi2SetFMUstate<M: Fmi2Model>(
     c: fmi2Component,
     FMUstate: fmi2FMUstate,
 ) -> fmi2Status {
@@ -70,7 +70,7 @@ pub unsafe fn fmi2SetFMUstate<M: CoSimulation>(
     }
 }
 
-pub unsafe fn fmi2FreeFMUstate<M: CoSimulation>(
+pub unsafe fn fmi2FreeFMUstate<M: Fmi2Model>(
     c: fmi2Component,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
@@ -94,7 +94,7 @@ pub unsafe fn fmi2FreeFMUstate<M: CoSimulation>(
     }
 }
 
-pub unsafe fn fmi2SerializedFMUstateSize<M: CoSimulation>(
+pub unsafe fn fmi2SerializedFMUstateSize<M: Fmi2Model>(
     c: fmi2Component,
     FMUstate: fmi2FMUstate,
     size: *mut usize,
@@ -115,7 +115,7 @@ pub unsafe fn fmi2SerializedFMUstateSize<M: CoSimulation>(
     }
 }
 
-pub unsafe fn fmi2SerializeFMUstate<M: CoSimulation>(
+pub unsafe fn fmi2SerializeFMUstate<M: Fmi2Model>(
     c: fmi2Component,
     FMUstate: fmi2FMUstate,
     serializedState: *mut fmi2Byte,
@@ -146,7 +146,7 @@ pub unsafe fn fmi2SerializeFMUstate<M: CoSimulation>(
     }
 }
 
-pub unsafe fn fmi2DeSerializeFMUstate<M: CoSimulation>(
+pub unsafe fn fmi2DeSerializeFMUstate<M: Fmi2Model>(
     c: fmi2Component,
     serializedState: *const fmi2Byte,
     size: usize,

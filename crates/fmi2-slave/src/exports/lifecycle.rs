@@ -2,15 +2,15 @@
 
 use super::*;
 
-pub unsafe fn fmi2GetTypesPlatform<M: CoSimulation>() -> *const c_char {
+pub unsafe fn fmi2GetTypesPlatform<M: Fmi2Model>() -> *const c_char {
     TYPES_PLATFORM.as_ptr() as *const c_char
 }
 
-pub unsafe fn fmi2GetVersion<M: CoSimulation>() -> *const c_char {
+pub unsafe fn fmi2GetVersion<M: Fmi2Model>() -> *const c_char {
     VERSION.as_ptr() as *const c_char
 }
 
-pub unsafe fn fmi2Instantiate<M: CoSimulation>(
+pub unsafe fn fmi2Instantiate<M: Fmi2Model>(
     instanceName: fmi2String,
     fmuType: fmi2Type,
     fmuGUID: fmi2String,
@@ -50,9 +50,17 @@ pub unsafe fn fmi2Instantiate<M: CoSimulation>(
         if name.as_ref().is_none_or(|n| n.is_empty()) {
             return fail("instanceName must be a non-empty string");
         }
-        if fmuType != fmi2Type_fmi2CoSimulation {
+        let interface = if fmuType == fmi2Type_fmi2CoSimulation {
+            Interface::CoSimulation
+        } else if fmuType == fmi2Type_fmi2ModelExchange && M::info().model_exchange.is_some() {
+            Interface::ModelExchange
+        } else if fmuType == fmi2Type_fmi2ModelExchange {
             return fail("this FMU supports Co-Simulation only (fmuType must be fmi2CoSimulation)");
-        }
+        } else {
+            return fail(&format!(
+                "fmuType = {fmuType} is neither fmi2ModelExchange nor fmi2CoSimulation"
+            ));
+        };
         let guid = guid_of(M::info());
         let given = if fmuGUID.is_null() {
             String::new()
@@ -67,7 +75,7 @@ pub unsafe fn fmi2Instantiate<M: CoSimulation>(
                 "GUID '{given}' does not match this FMU's '{guid}' (modelDescription.xml and binary differ)"
             ));
         }
-        let inst = Box::into_raw(Box::new(Instance::<M>::new(logger)));
+        let inst = Box::into_raw(Box::new(Instance::<M>::new(logger, interface)));
         match LIVE.lock() {
             Ok(mut s) => {
                 s.insert(inst as usize);
@@ -83,7 +91,7 @@ pub unsafe fn fmi2Instantiate<M: CoSimulation>(
     r.unwrap_or(std::ptr::null_mut())
 }
 
-pub unsafe fn fmi2FreeInstance<M: CoSimulation>(c: fmi2Component) {
+pub unsafe fn fmi2FreeInstance<M: Fmi2Model>(c: fmi2Component) {
     let _ = catch_unwind(AssertUnwindSafe(|| {
         let removed = LIVE
             .lock()
@@ -111,7 +119,7 @@ pub unsafe fn fmi2FreeInstance<M: CoSimulation>(c: fmi2Component) {
     }));
 }
 
-pub unsafe fn fmi2SetDebugLogging<M: CoSimulation>(
+pub unsafe fn fmi2SetDebugLogging<M: Fmi2Model>(
     c: fmi2Component,
     loggingOn: fmi2Boolean,
     nCategories: usize,
@@ -136,7 +144,7 @@ pub unsafe fn fmi2SetDebugLogging<M: CoSimulation>(
     }
 }
 
-pub unsafe fn fmi2SetupExperiment<M: CoSimulation>(
+pub unsafe fn fmi2SetupExperiment<M: Fmi2Model>(
     c: fmi2Component,
     toleranceDefined: fmi2Boolean,
     tolerance: fmi2Real,
@@ -155,7 +163,7 @@ pub unsafe fn fmi2SetupExperiment<M: CoSimulation>(
     }
 }
 
-pub unsafe fn fmi2EnterInitializationMode<M: CoSimulation>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn fmi2EnterInitializationMode<M: Fmi2Model>(c: fmi2Component) -> fmi2Status {
     unsafe {
         with::<M>(c, "fmi2EnterInitializationMode", |i| {
             i.enter_initialization_mode()
@@ -163,7 +171,7 @@ pub unsafe fn fmi2EnterInitializationMode<M: CoSimulation>(c: fmi2Component) -> 
     }
 }
 
-pub unsafe fn fmi2ExitInitializationMode<M: CoSimulation>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn fmi2ExitInitializationMode<M: Fmi2Model>(c: fmi2Component) -> fmi2Status {
     unsafe {
         with::<M>(c, "fmi2ExitInitializationMode", |i| {
             i.exit_initialization_mode()
@@ -171,10 +179,10 @@ pub unsafe fn fmi2ExitInitializationMode<M: CoSimulation>(c: fmi2Component) -> f
     }
 }
 
-pub unsafe fn fmi2Terminate<M: CoSimulation>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn fmi2Terminate<M: Fmi2Model>(c: fmi2Component) -> fmi2Status {
     unsafe { with::<M>(c, "fmi2Terminate", |i| i.terminate()) }
 }
 
-pub unsafe fn fmi2Reset<M: CoSimulation>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn fmi2Reset<M: Fmi2Model>(c: fmi2Component) -> fmi2Status {
     unsafe { with::<M>(c, "fmi2Reset", |i| i.reset()) }
 }

@@ -13,10 +13,11 @@ use std::sync::Mutex;
 
 use fmi_sys::fmi2::*;
 
-use crate::instance::{Instance, SavedState, Status};
+use crate::instance::{EventInfo, Instance, SavedState, Status};
 use crate::logging::Logger;
+use crate::Fmi2Model;
 use fmi_core::variables::{BaseType, ModelInfo};
-use fmi_core::CoSimulation;
+use fmi_core::Interface;
 use fmi_core::LogCategory;
 
 /// Addresses of the live instances of this process.
@@ -85,7 +86,7 @@ pub(super) fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
 }
 
 /// Runs `body` on the live instance `c`, turning a panic into fmi2Fatal.
-pub(super) unsafe fn with<M: CoSimulation>(
+pub(super) unsafe fn with<M: Fmi2Model>(
     c: fmi2Component,
     function: &str,
     body: impl FnOnce(&mut Instance<M>) -> Status,
@@ -141,10 +142,12 @@ pub(super) const VERSION: &[u8] = b"2.0\0";
 
 mod fmu_state;
 mod lifecycle;
+mod model_exchange;
 mod step;
 mod values;
 
 pub use fmu_state::*;
 pub use lifecycle::*;
+pub use model_exchange::*;
 pub use step::*;
 pub use values::*;

@@ -2,7 +2,7 @@
 
 use super::*;
 
-pub unsafe fn fmi2DoStep<M: CoSimulation>(
+pub unsafe fn fmi2DoStep<M: Fmi2Model>(
     c: fmi2Component,
     currentCommunicationPoint: fmi2Real,
     communicationStepSize: fmi2Real,
@@ -15,7 +15,7 @@ pub unsafe fn fmi2DoStep<M: CoSimulation>(
     }
 }
 
-pub unsafe fn fmi2CancelStep<M: CoSimulation>(c: fmi2Component) -> fmi2Status {
+pub unsafe fn fmi2CancelStep<M: Fmi2Model>(c: fmi2Component) -> fmi2Status {
     unsafe {
         with::<M>(c, "fmi2CancelStep", |i| {
             i.error(
@@ -26,7 +26,7 @@ pub unsafe fn fmi2CancelStep<M: CoSimulation>(c: fmi2Component) -> fmi2Status {
     }
 }
 
-pub unsafe fn fmi2GetStatus<M: CoSimulation>(
+pub unsafe fn fmi2GetStatus<M: Fmi2Model>(
     c: fmi2Component,
     s: fmi2StatusKind,
     value: *mut fmi2Status,
@@ -50,7 +50,7 @@ pub unsafe fn fmi2GetStatus<M: CoSimulation>(
     }
 }
 
-pub unsafe fn fmi2GetRealStatus<M: CoSimulation>(
+pub unsafe fn fmi2GetRealStatus<M: Fmi2Model>(
     c: fmi2Component,
     s: fmi2StatusKind,
     value: *mut fmi2Real,
@@ -74,7 +74,7 @@ pub unsafe fn fmi2GetRealStatus<M: CoSimulation>(
     }
 }
 
-pub unsafe fn fmi2GetIntegerStatus<M: CoSimulation>(
+pub unsafe fn fmi2GetIntegerStatus<M: Fmi2Model>(
     c: fmi2Component,
     _s: fmi2StatusKind,
     _value: *mut fmi2Integer,
@@ -86,7 +86,7 @@ pub unsafe fn fmi2GetIntegerStatus<M: CoSimulation>(
     }
 }
 
-pub unsafe fn fmi2GetBooleanStatus<M: CoSimulation>(
+pub unsafe fn fmi2GetBooleanStatus<M: Fmi2Model>(
     c: fmi2Component,
     s: fmi2StatusKind,
     value: *mut fmi2Boolean,
@@ -110,7 +110,7 @@ pub unsafe fn fmi2GetBooleanStatus<M: CoSimulation>(
     }
 }
 
-pub unsafe fn fmi2GetStringStatus<M: CoSimulation>(
+pub unsafe fn fmi2GetStringStatus<M: Fmi2Model>(
     c: fmi2Component,
     _s: fmi2StatusKind,
     _value: *mut fmi2String,

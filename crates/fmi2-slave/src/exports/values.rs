@@ -4,7 +4,7 @@ use super::*;
 
 macro_rules! getter {
     ($fname:ident, $cty:ty, $base:expr, $read:expr) => {
-        pub unsafe fn $fname<M: CoSimulation>(
+        pub unsafe fn $fname<M: Fmi2Model>(
             c: fmi2Component,
             vr: *const fmi2ValueReference,
             nvr: usize,
@@ -24,7 +24,7 @@ macro_rules! getter {
 
 macro_rules! setter {
     ($fname:ident, $cty:ty, $base:expr, $write:expr) => {
-        pub unsafe fn $fname<M: CoSimulation>(
+        pub unsafe fn $fname<M: Fmi2Model>(
             c: fmi2Component,
             vr: *const fmi2ValueReference,
             nvr: usize,
@@ -71,7 +71,7 @@ setter!(
     |m: &mut M, vr, v| m.set_boolean(vr, v != 0)
 );
 
-pub unsafe fn fmi2GetString<M: CoSimulation>(
+pub unsafe fn fmi2GetString<M: Fmi2Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -94,7 +94,7 @@ pub unsafe fn fmi2GetString<M: CoSimulation>(
     }
 }
 
-pub unsafe fn fmi2SetString<M: CoSimulation>(
+pub unsafe fn fmi2SetString<M: Fmi2Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -117,7 +117,7 @@ pub unsafe fn fmi2SetString<M: CoSimulation>(
     }
 }
 
-pub unsafe fn fmi2GetDirectionalDerivative<M: CoSimulation>(
+pub unsafe fn fmi2GetDirectionalDerivative<M: Fmi2Model>(
     c: fmi2Component,
     _vUnknown_ref: *const fmi2ValueReference,
     _nUnknown: usize,
@@ -136,7 +136,7 @@ pub unsafe fn fmi2GetDirectionalDerivative<M: CoSimulation>(
     }
 }
 
-pub unsafe fn fmi2SetRealInputDerivatives<M: CoSimulation>(
+pub unsafe fn fmi2SetRealInputDerivatives<M: Fmi2Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -153,7 +153,7 @@ pub unsafe fn fmi2SetRealInputDerivatives<M: CoSimulation>(
     }
 }
 
-pub unsafe fn fmi2GetRealOutputDerivatives<M: CoSimulation>(
+pub unsafe fn fmi2GetRealOutputDerivatives<M: Fmi2Model>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,

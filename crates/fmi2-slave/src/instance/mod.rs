@@ -1,5 +1,6 @@
-//! One FMU instance: the FMI 2.0 Co-Simulation state machine around an
-//! [`fmi_core::CoSimulation`] model.
+//! One FMU instance: the FMI 2.0 state machine around a model of the `fmi_core` contract, for
+//! the interface it was instantiated for (Co-Simulation here, Model Exchange's own calls in
+//! `model_exchange.rs`).
 
 use std::collections::HashSet;
 
@@ -7,29 +8,19 @@ use serde::{Deserialize, Serialize};
 
 use fmi_core::state_blob;
 use fmi_core::variables::{BaseType, Causality, Variable};
-use fmi_core::{CoSimulation, Experiment, Interface, LogCategory, StepEnd, StepReport, StepStop};
+use fmi_core::{Experiment, Interface, LogCategory, StepEnd, StepReport, StepStop};
+
+mod model_exchange;
+mod snapshot;
+pub use model_exchange::EventInfo;
 
 use super::logging::Logger;
 pub use super::machine::{allowed, name, Call, MachineState, Status};
 use super::model_description::type_element;
+use crate::Fmi2Model;
 
 /// Format version of the serialized instance state.
-pub const STATE_FORMAT_VERSION: u16 = 1;
-
-/// What a saved FMU state holds besides the model.
-#[derive(Debug, Clone, Serialize, Deserialize)]
-struct Snapshot {
-    machine: MachineState,
-    start_time: f64,
-    stop_time: Option<f64>,
-    terminated: bool,
-    last_successful_time: f64,
-    model: Vec<u8>,
-}
-
-/// What restoring a blob gives: model, machine state, start and stop time, terminated flag,
-/// last successful time.
-pub type Restored<M> = (M, MachineState, f64, Option<f64>, bool, f64);
+pub const STATE_FORMAT_VERSION: u16 = 2;
 
 /// A saved FMU state handed to the host as an opaque pointer.
 pub struct SavedState {
@@ -38,9 +29,11 @@ pub struct SavedState {
 }
 
 /// One instance.
-pub struct Instance<M: CoSimulation> {
+pub struct Instance<M: Fmi2Model> {
     /// Logger of this instance.
     pub logger: Logger,
+    /// The interface it was instantiated for.
+    interface: Interface,
     /// State machine.
     pub state: MachineState,
     model: M,
@@ -68,13 +61,14 @@ fn variable_index(variables: &[Variable]) -> Box<[u16]> {
     index.into_boxed_slice()
 }
 
-impl<M: CoSimulation> Instance<M> {
-    /// A fresh instance.
-    pub fn new(logger: Logger) -> Self {
+impl<M: Fmi2Model> Instance<M> {
+    /// A fresh instance for `interface`.
+    pub fn new(logger: Logger, interface: Interface) -> Self {
         Self {
             logger,
+            interface,
             state: MachineState::Instantiated,
-            model: M::new(Interface::CoSimulation),
+            model: M::new(interface),
             experiment: Experiment::starting_at(0.0),
             terminated: false,
             last_successful_time: 0.0,
@@ -98,6 +92,35 @@ impl<M: CoSimulation> Instance<M> {
             return Ok(());
         }
         Err(self.refuse_in_state(function))
+    }
+
+    /// Checks that `function`, a Co-Simulation function, is called on a Co-Simulation
+    /// instance.
+    fn co_simulation(&self, function: &str) -> Call {
+        self.interface_is(Interface::CoSimulation, function)
+    }
+
+    /// Checks that the instance was instantiated for `interface`.
+    fn interface_is(&self, interface: Interface, function: &str) -> Call {
+        if self.interface == interface {
+            return Ok(());
+        }
+        Err(self.error(
+            function,
+            &format!(
+                "{function} is a {} function; this instance is {}",
+                interface_name(interface),
+                interface_name(self.interface)
+            ),
+        ))
+    }
+
+    /// After a successful initialization (and before termination).
+    fn initialized(&self) -> bool {
+        matches!(
+            self.state,
+            MachineState::StepComplete | MachineState::EventMode | MachineState::ContinuousTimeMode
+        )
     }
 
     #[cold]
@@ -211,7 +234,10 @@ impl<M: CoSimulation> Instance<M> {
             .and_then(|()| self.model.check_outputs());
         match result {
             Ok(()) => {
-                self.state = MachineState::StepComplete;
+                self.state = match self.interface {
+                    Interface::CoSimulation => MachineState::StepComplete,
+                    Interface::ModelExchange => MachineState::EventMode,
+                };
                 self.last_successful_time = self.experiment.start_time;
                 Status::Ok
             }
@@ -239,7 +265,7 @@ impl<M: CoSimulation> Instance<M> {
         if let Err(s) = self.check("fmi2Reset", allowed::NOT_FATAL) {
             return s;
         }
-        self.model = M::new(Interface::CoSimulation);
+        self.model = M::new(self.interface);
         self.state = MachineState::Instantiated;
         self.experiment = Experiment::starting_at(0.0);
         self.terminated = false;
@@ -323,7 +349,7 @@ impl<M: CoSimulation> Instance<M> {
 
     /// Once initialized, a set must leave every Real output finite (inputs act at once).
     fn outputs_after_set(&self, model: &M) -> Result<(), String> {
-        if self.state != MachineState::StepComplete {
+        if !self.initialized() {
             return Ok(());
         }
         model
@@ -339,7 +365,10 @@ impl<M: CoSimulation> Instance<M> {
         values: &[f64],
     ) -> Status {
         const F: &str = "fmi2SetRealInputDerivatives";
-        if let Err(s) = self.check(F, allowed::SET) {
+        if let Err(s) = self
+            .co_simulation(F)
+            .and_then(|()| self.check(F, allowed::SET))
+        {
             return s;
         }
         let mut model = self.model.clone();
@@ -370,7 +399,10 @@ impl<M: CoSimulation> Instance<M> {
         out: &mut [f64],
     ) -> Status {
         const F: &str = "fmi2GetRealOutputDerivatives";
-        if let Err(s) = self.check(F, allowed::OUTPUT_DERIVATIVES) {
+        if let Err(s) = self
+            .co_simulation(F)
+            .and_then(|()| self.check(F, allowed::OUTPUT_DERIVATIVES))
+        {
             return s;
         }
         let max = M::info().max_output_derivative_order as i32;
@@ -399,7 +431,10 @@ impl<M: CoSimulation> Instance<M> {
     /// fmi2DoStep.
     pub fn do_step(&mut self, tc: f64, h: f64) -> Status {
         const F: &str = "fmi2DoStep";
-        if let Err(s) = self.check(F, allowed::STEP) {
+        if let Err(s) = self
+            .co_simulation(F)
+            .and_then(|()| self.check(F, allowed::STEP))
+        {
             return s;
         }
         let t = self.model.time();
@@ -465,76 +500,33 @@ impl<M: CoSimulation> Instance<M> {
 
     /// fmi2GetRealStatus (fmi2LastSuccessfulTime).
     pub fn last_successful_time(&self) -> Call<f64> {
+        self.co_simulation("fmi2GetRealStatus")?;
         self.check("fmi2GetRealStatus", allowed::STATUS)?;
         Ok(self.last_successful_time)
     }
 
     /// fmi2GetBooleanStatus (fmi2Terminated).
     pub fn terminated(&self) -> Call<bool> {
+        self.co_simulation("fmi2GetBooleanStatus")?;
         self.check("fmi2GetBooleanStatus", allowed::STATUS)?;
         Ok(self.terminated)
     }
 
     /// fmi2GetStatus (fmi2DoStepStatus): steps are synchronous, so the last step's status.
     pub fn do_step_status(&self) -> Call<Status> {
+        self.co_simulation("fmi2GetStatus")?;
         self.check("fmi2GetStatus", allowed::STATUS)?;
         Ok(match self.state {
             MachineState::StepFailed => Status::Discard,
             _ => Status::Ok,
         })
     }
+}
 
-    /// Serializes the complete instance state.
-    pub fn snapshot(&self) -> Vec<u8> {
-        let snap = Snapshot {
-            machine: self.state,
-            start_time: self.experiment.start_time,
-            stop_time: self.experiment.stop_time,
-            terminated: self.terminated,
-            last_successful_time: self.last_successful_time,
-            model: self.model.save(),
-        };
-        state_blob::encode(M::info().model_identifier, STATE_FORMAT_VERSION, &snap)
-    }
-
-    /// Checks a blob and returns what restoring it would give, without touching `self`.
-    pub fn check_blob(blob: &[u8]) -> Result<Restored<M>, String> {
-        let snap: Snapshot =
-            state_blob::decode(M::info().model_identifier, STATE_FORMAT_VERSION, blob)?;
-        if matches!(snap.machine, MachineState::Fatal) {
-            return Err("the saved state is Fatal".into());
-        }
-        let model = M::restore(&snap.model)?;
-        let initialized = !matches!(
-            snap.machine,
-            MachineState::Instantiated | MachineState::InitializationMode
-        );
-        if initialized {
-            model.check_outputs()?;
-        }
-        Ok((
-            model,
-            snap.machine,
-            snap.start_time,
-            snap.stop_time,
-            snap.terminated,
-            snap.last_successful_time,
-        ))
-    }
-
-    /// Restores a blob (checked first: a bad blob leaves the instance as it was).
-    pub fn restore(&mut self, function: &str, blob: &[u8]) -> Status {
-        match Self::check_blob(blob) {
-            Ok((model, machine, start, stop, terminated, last)) => {
-                self.model = model;
-                self.state = machine;
-                self.experiment.start_time = start;
-                self.experiment.stop_time = stop;
-                self.terminated = terminated;
-                self.last_successful_time = last;
-                Status::Ok
-            }
-            Err(e) => self.error(function, &e),
-        }
+/// The interface's name in messages.
+fn interface_name(interface: Interface) -> &'static str {
+    match interface {
+        Interface::CoSimulation => "Co-Simulation",
+        Interface::ModelExchange => "Model Exchange",
     }
 }

@@ -1,5 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FrictionWedge" guid="{270951da-62c3-b37e-5317-d7c2a69a30ba}" description="Vertical stick-slip dynamics of a three-piece bogie friction-wedge suspension (Lyu et al. 2021), exact at its events" version="0.1.0" generationTool="friction_wedge 0.1.0 (fmi2-slave, fmu-build)" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FrictionWedge" guid="{c40f18cf-089f-80aa-d86e-1aacbde73a8f}" description="Vertical stick-slip dynamics of a three-piece bogie friction-wedge suspension (Lyu et al. 2021), exact at its events" version="0.1.0" generationTool="friction_wedge 0.1.0 (fmi2-slave, fmu-build)" variableNamingConvention="structured" numberOfEventIndicators="10">
+  <ModelExchange modelIdentifier="FrictionWedge" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <CoSimulation modelIdentifier="FrictionWedge" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="2" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="kg"><BaseUnit kg="1"/></Unit>
@@ -20,6 +21,10 @@
     <Unit name="s"><BaseUnit s="1"/></Unit>
     <Unit name="dB"><BaseUnit/></Unit>
     <Unit name="1"><BaseUnit/></Unit>
+    <Unit name="W"><BaseUnit kg="1" m="2" s="-3"/></Unit>
+    <Unit name="m2"><BaseUnit m="2"/></Unit>
+    <Unit name="m.s"><BaseUnit m="1" s="1"/></Unit>
+    <Unit name="m2.s"><BaseUnit m="2" s="1"/></Unit>
   </UnitDefinitions>
   <LogCategories>
     <Category name="logEvents" description="Every stick/slip mode switch, with its time, kind and bolster displacement"/>
@@ -261,6 +266,34 @@
     <ScalarVariable name="harmonic_balance_isolation_rate" valueReference="149" description="Isolation rate (eq 22) of the harmonic-balance solution; 0 where it has no solution" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="dB"/>
     </ScalarVariable>
+    <!-- 59 -->
+    <ScalarVariable name="displacement_integral" valueReference="160" description="Integral of Y_b over time since the start (the isolation rate's mean)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m.s"/>
+    </ScalarVariable>
+    <!-- 60 -->
+    <ScalarVariable name="displacement_squared_integral" valueReference="161" description="Integral of Y_b^2 over time since the start (the isolation rate's RMS)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m2.s"/>
+    </ScalarVariable>
+    <!-- 61 -->
+    <ScalarVariable name="der_bolster_displacement" valueReference="170" description="Time derivative of bolster_displacement (0 while stuck)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s" derivative="25"/>
+    </ScalarVariable>
+    <!-- 62 -->
+    <ScalarVariable name="der_bolster_velocity" valueReference="171" description="Time derivative of bolster_velocity (0 while stuck)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m/s2" derivative="26"/>
+    </ScalarVariable>
+    <!-- 63 -->
+    <ScalarVariable name="der_friction_energy" valueReference="172" description="Friction power: time derivative of friction_energy" causality="local" variability="continuous" initial="calculated">
+      <Real unit="W" derivative="38"/>
+    </ScalarVariable>
+    <!-- 64 -->
+    <ScalarVariable name="der_displacement_integral" valueReference="173" description="Time derivative of displacement_integral (Y_b)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m" derivative="59"/>
+    </ScalarVariable>
+    <!-- 65 -->
+    <ScalarVariable name="der_displacement_squared_integral" valueReference="174" description="Time derivative of displacement_squared_integral (Y_b^2)" causality="local" variability="continuous" initial="calculated">
+      <Real unit="m2" derivative="60"/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -289,6 +322,13 @@
       <Unknown index="47"/>
       <Unknown index="48"/>
     </Outputs>
+    <Derivatives>
+      <Unknown index="61"/>
+      <Unknown index="62"/>
+      <Unknown index="63"/>
+      <Unknown index="64"/>
+      <Unknown index="65"/>
+    </Derivatives>
     <InitialUnknowns>
       <Unknown index="25"/>
       <Unknown index="26"/>
@@ -324,6 +364,13 @@
       <Unknown index="56"/>
       <Unknown index="57"/>
       <Unknown index="58"/>
+      <Unknown index="59"/>
+      <Unknown index="60"/>
+      <Unknown index="61"/>
+      <Unknown index="62"/>
+      <Unknown index="63"/>
+      <Unknown index="64"/>
+      <Unknown index="65"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -64,9 +64,9 @@ MUTANTS = [
     Mutant("input-derivatives-kept-after-step", "src/fmu/mod.rs",
            "        self.settings.inputs.clear_derivatives();\n        // An episode ends",
            "        // An episode ends"),
-    Mutant("outputs-not-checked-after-set", "crates/fmi2-slave/src/instance.rs",
-           "        if self.state != MachineState::StepComplete {\n            return Ok(());",
-           "        if self.state == self.state {\n            return Ok(());",
+    Mutant("outputs-not-checked-after-set", "crates/fmi2-slave/src/instance/mod.rs",
+           "        if !self.initialized() {\n            return Ok(());",
+           "        if self.initialized() || true {\n            return Ok(());",
            reason="no input within the limits makes an output non-finite at once: the check is "
                   "the last line of defence behind the input bounds"),
     Mutant("null-logger-accepted", "crates/fmi2-slave/src/exports/lifecycle.rs",
@@ -79,19 +79,19 @@ MUTANTS = [
     Mutant("gravity-sign-car-body", "crates/vehicle/src/car_body/mod.rs",
            "a[(1, ONE)] -= params.gravity;", "a[(1, ONE)] += params.gravity;", "vehicle"),
     Mutant("inputs-decided-per-value", "src/fmu/mod.rs",
-           "    fn input_changed(&mut self) {\n        self.mark_inputs_pending();",
-           "    fn input_changed(&mut self) {\n"
-           "        if let Some(sim) = &mut self.sim {\n"
-           "            let t = sim.state().time;\n"
-           "            sim.set_inputs(self.settings.trajectory(t));\n"
-           "        }\n"
-           "        self.mark_inputs_pending();"),
+           "        } else {\n            self.mark_inputs_pending();",
+           "        } else {\n"
+           "            if let Some(sim) = &mut self.sim {\n"
+           "                let t = sim.state().time;\n"
+           "                sim.set_inputs(self.settings.trajectory(t));\n"
+           "            }\n"
+           "            self.mark_inputs_pending();"),
     Mutant("library-unmapped-on-dlclose", "crates/fmi2-link/src/lib.rs",
            '"cargo:rustc-cdylib-link-arg=-Wl,-z,nodelete"', '"cargo:rustc-cdylib-link-arg=-Wl,-z,now"'),
     Mutant("car-body-operators-reused-too-widely", "crates/vehicle/src/car_body/mod.rs",
            "let tolerance = 4.0 * f64::EPSILON * (self.time.abs() + h);",
            "let tolerance = 1e-5 * h;", "rust"),
-    Mutant("communication-point-tolerance", "crates/fmi2-slave/src/instance.rs",
+    Mutant("communication-point-tolerance", "crates/fmi2-slave/src/instance/mod.rs",
            "(tc - t).abs() > 1e-9 * t.abs().max(1.0)", "(tc - t).abs() > 1e-3 * t.abs().max(1.0)"),
 ]
 

@@ -1,7 +1,8 @@
-//! The FrictionWedge FMU: the model and solver behind the generic FMI layer
-//! ([`SlaveModel`]). Its variables are declared once in `variables.rs` ([`VARIABLES`], [`vr`]),
-//! what the host sets is kept in `settings.rs`.
+//! The FrictionWedge FMU: the model and solver behind the `fmi_core` contract, Co-Simulation
+//! here and Model Exchange in `model_exchange.rs`. Its variables are declared once in
+//! `variables.rs` ([`VARIABLES`], [`vr`]), what the host sets is kept in `settings.rs`.
 
+mod model_exchange;
 mod settings;
 mod variables;
 
@@ -16,18 +17,20 @@ use crate::solver::{Advance, Event, Mode, Outputs, Simulator, SolverState};
 use fmi_core::checks::{restore_model_state, save_model_state};
 use fmi_core::variables::{BaseType, Causality, InputRules, ModelInfo};
 use fmi_core::{
-    CoSimulation, Experiment, Interface, Log, LogCategory, Model, ModelExchange, StepEnd,
+    CoSimulation, DiscreteUpdate, Experiment, Interface, Log, LogCategory, Model, StepEnd,
     StepReport, StepStop,
 };
 use settings::Settings;
 pub use variables::{var, vr, ContactLossAction, INFO, VARIABLES};
 
 /// Format version of the model part of the FMU state.
-const MODEL_STATE_VERSION: u16 = 4;
+const MODEL_STATE_VERSION: u16 = 5;
 
 /// The FrictionWedge model as an FMI slave.
 #[derive(Debug, Clone)]
 pub struct FrictionWedge {
+    /// Co-Simulation (the model integrates itself) or Model Exchange (the host does).
+    interface: Interface,
     settings: Settings,
     sim: Option<Simulator>,
     harmonic_balance: Option<HarmonicBalance>,
@@ -47,6 +50,7 @@ pub struct FrictionWedge {
 
 #[derive(Serialize, Deserialize)]
 struct SavedModel {
+    interface: Interface,
     settings: Settings,
     state: Option<SolverState>,
     contact_loss_episode: bool,
@@ -57,7 +61,11 @@ impl InputRules for FrictionWedge {
     const DERIVATIVE_RATE: f64 = limits::ANGULAR_FREQUENCY.1;
 
     fn input_changed(&mut self) {
-        self.mark_inputs_pending();
+        if self.interface == Interface::ModelExchange {
+            self.apply_inputs_now();
+        } else {
+            self.mark_inputs_pending();
+        }
     }
 }
 
@@ -177,6 +185,7 @@ impl FrictionWedge {
     /// A model whose simulator, settled, is `sim` (its outputs are `sim`'s).
     fn probe(&self, sim: Simulator) -> Self {
         Self {
+            interface: self.interface,
             settings: self.settings,
             sim: Some(sim),
             harmonic_balance: self.harmonic_balance,
@@ -345,8 +354,9 @@ impl Model for FrictionWedge {
         &INFO
     }
 
-    fn new(_interface: Interface) -> Self {
+    fn new(interface: Interface) -> Self {
         Self {
+            interface,
             settings: Settings::default(),
             sim: None,
             harmonic_balance: None,
@@ -392,8 +402,13 @@ impl Model for FrictionWedge {
         }
     }
 
+    fn update_discrete_states(&mut self, log: Log) -> Result<DiscreteUpdate, String> {
+        self.me_update(log)
+    }
+
     fn save(&self) -> Vec<u8> {
         let saved = SavedModel {
+            interface: self.interface,
             settings: self.settings,
             state: self.sim.as_ref().map(|s| *s.state()),
             contact_loss_episode: self.contact_loss_episode,
@@ -404,7 +419,7 @@ impl Model for FrictionWedge {
 
     fn restore(bytes: &[u8]) -> Result<Self, String> {
         let saved: SavedModel = restore_model_state(MODEL_STATE_VERSION, bytes)?;
-        let mut m = Self::new(Interface::CoSimulation);
+        let mut m = Self::new(saved.interface);
         m.settings = saved.settings;
         m.contact_loss_episode = saved.contact_loss_episode;
         if let Some(state) = saved.state {
@@ -418,9 +433,6 @@ impl Model for FrictionWedge {
         Ok(m)
     }
 }
-
-/// Co-Simulation only (`model_exchange: None`).
-impl ModelExchange for FrictionWedge {}
 
 impl CoSimulation for FrictionWedge {
     fn do_step(&mut self, h: f64, stop: StepStop, log: Log) -> Result<StepReport, String> {

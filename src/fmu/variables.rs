@@ -1,15 +1,16 @@
 //! The variables of the FrictionWedge FMU, each declared once with the way the model reads
 //! and writes it (the contract with hosts: names and value references never change
 //! silently), the code tables of its Integer choices, and the rest of its interface. Value
-//! references: parameters 1–29, inputs 30–39, outputs 100–139, calculated parameters 140–159.
+//! references: parameters 1–29, inputs 30–39, outputs 100–139, calculated parameters 140–159,
+//! Model Exchange states and derivatives 160–179.
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
-use fmi_core::variables::{unit, IntegerEnum, ModelInfo, Unit, METRE, RADIAN};
+use fmi_core::variables::{unit, IntegerEnum, ModelExchangeInfo, ModelInfo, Unit, METRE, RADIAN};
 
 use super::FrictionWedge;
 use crate::model::limits;
-use crate::solver::{ExcitationSource, Method, StickRule};
+use crate::solver::{ExcitationSource, Method, StickRule, ME_INDICATORS};
 
 const INF: f64 = f64::INFINITY;
 
@@ -207,6 +208,30 @@ fmi_core::variables! {
         about("Isolation rate (eq 22) of the harmonic-balance solution; 0 where it has no \
                solution")
         => get(|m| m.calculated(|_, _, hb| hb.map_or(0.0, |h| h.isolation_rate_db)));
+
+    // The continuous states of Model Exchange that are not outputs, and the derivatives of
+    // the five (Y_b, dY_b/dt, friction energy and these two), at the current state.
+    displacement_integral: Float64 = 160, Local unit("m.s")
+        about("Integral of Y_b over time since the start (the isolation rate's mean)")
+        => get(|m| m.state_value(|s| s.integral_displacement));
+    displacement_squared_integral: Float64 = 161, Local unit("m2.s")
+        about("Integral of Y_b^2 over time since the start (the isolation rate's RMS)")
+        => get(|m| m.state_value(|s| s.integral_displacement_squared));
+    der_bolster_displacement: Float64 = 170, Local unit("m/s") derivative(100)
+        about("Time derivative of bolster_displacement (0 while stuck)")
+        => get(|m| m.derivative_value(0));
+    der_bolster_velocity: Float64 = 171, Local unit("m/s2") derivative(101)
+        about("Time derivative of bolster_velocity (0 while stuck)")
+        => get(|m| m.derivative_value(1));
+    der_friction_energy: Float64 = 172, Local unit("W") derivative(113)
+        about("Friction power: time derivative of friction_energy")
+        => get(|m| m.derivative_value(2));
+    der_displacement_integral: Float64 = 173, Local unit("m") derivative(160)
+        about("Time derivative of displacement_integral (Y_b)")
+        => get(|m| m.derivative_value(3));
+    der_displacement_squared_integral: Float64 = 174, Local unit("m2") derivative(161)
+        about("Time derivative of displacement_squared_integral (Y_b^2)")
+        => get(|m| m.derivative_value(4));
 }
 
 /// A count as an fmi2Integer (saturated at `i32::MAX`).
@@ -256,7 +281,7 @@ fmi_core::integer_codes! {
     }
 }
 
-static UNITS: [Unit; 12] = [
+static UNITS: [Unit; 16] = [
     unit("kg", (1, 0, 0)),
     METRE,
     unit("m/s", (0, 1, -1)),
@@ -269,6 +294,10 @@ static UNITS: [Unit; 12] = [
     unit("s", (0, 0, 1)),
     unit("dB", (0, 0, 0)),
     unit("1", (0, 0, 0)),
+    unit("W", (1, 2, -3)),
+    unit("m2", (0, 2, 0)),
+    unit("m.s", (0, 1, 1)),
+    unit("m2.s", (0, 2, 1)),
 ];
 
 /// Identity and interface of the FrictionWedge FMU.
@@ -284,5 +313,7 @@ pub static INFO: ModelInfo = ModelInfo {
     events_description: "Every stick/slip mode switch, with its time, kind and bolster \
                          displacement",
     generation_tool: fmi_core::generation_tool!(),
-    model_exchange: None,
+    model_exchange: Some(ModelExchangeInfo {
+        event_indicators: ME_INDICATORS,
+    }),
 };

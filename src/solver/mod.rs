@@ -14,7 +14,10 @@ pub use events::{first_zero, sign_after, GuardJet, ROOT_TOLERANCE};
 pub use exact::{Motion, SlideSegment, TrigCache};
 pub use mode::{Method, Mode, StickRule};
 pub use signal::{Jet, Signal};
-pub use simulator::{Advance, Event, EventKind, Outputs, Simulator, SolverOptions};
+pub use simulator::{
+    Advance, Event, EventKind, MeUpdate, Outputs, Simulator, SolverOptions,
+    ME_EVENT_TIME_TOLERANCE, ME_INDICATORS, ME_STATES,
+};
 pub use state::{Anchor, Excitation, ExcitationSource, Horizon, InputTrajectory, SolverState};
 
 /// A reproducible uniform generator on [0, 1) for the unit tests (xorshift64).

@@ -224,11 +224,14 @@ impl InstKind {
     }
 
     /// True when fmi2Instantiate must return NULL.
-    pub fn must_fail(self) -> bool {
-        !matches!(
-            self,
-            InstKind::Valid | InstKind::NullResource | InstKind::NullEnvironment
-        )
+    /// Whether fmi2Instantiate must return NULL, for an FMU that has (`model_exchange`) or
+    /// has not a Model Exchange interface.
+    pub fn must_fail(self, model_exchange: bool) -> bool {
+        match self {
+            InstKind::Valid | InstKind::NullResource | InstKind::NullEnvironment => false,
+            InstKind::ModelExchange => !model_exchange,
+            _ => true,
+        }
     }
 }
 

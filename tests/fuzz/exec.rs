@@ -18,7 +18,8 @@
 //!   logStatusError (or logAll) off by name with fmi2SetDebugLogging(fmi2False, ...); failures
 //!   after an accepted fmi2SetDebugLogging are grouped under one key (one likely cause);
 //! - P8 fmi2Instantiate with functions = NULL, logger = NULL, a wrong fmuType, a wrong/NULL
-//!   GUID or an empty/NULL name returns NULL (and with valid arguments an instance);
+//!   GUID or an empty/NULL name returns NULL (and with valid arguments an instance; with
+//!   fmuType = fmi2ModelExchange an instance exactly when the FMU declares that interface);
 //! - P9 (extra) an argument the FMUs document as refused (a non-live instance pointer, a freed
 //!   or foreign FMU state, a damaged blob, NULL arrays with n > 0, an unknown or wrongly typed
 //!   value reference, a non-settable variable, a non-finite input, h <= 0, a wrong

@@ -315,6 +315,8 @@ pub struct Fmu {
     pub max_output_derivative_order: u32,
     /// The LogCategories of modelDescription.xml.
     pub log_categories: Vec<String>,
+    /// modelDescription.xml declares `<ModelExchange>` too.
+    pub model_exchange: bool,
     pub f: Fns,
     // Field order: the library is unloaded before the unpacked files are removed.
     _lib: libloading::Library,
@@ -484,6 +486,7 @@ pub fn load(name: &str) -> Fmu {
         vars,
         max_output_derivative_order,
         log_categories,
+        model_exchange: md.model_exchange.is_some(),
         f,
         _lib: lib,
         _import: import,

@@ -253,7 +253,7 @@ def test_instantiate_without_callbacks_or_logger_returns_null(unzipdir, model_de
     assert raw_instantiate(unzipdir, model_description, callbacks=byref(cb)) is not None
 
 
-@pytest.mark.parametrize("fmu_type", [0, 5, -1])
+@pytest.mark.parametrize("fmu_type", [5, -1])
 def test_instantiate_with_an_fmu_type_not_offered_returns_null_and_says_why(
         unzipdir, model_description, fmu_type):
     messages = []
@@ -261,7 +261,8 @@ def test_instantiate_with_an_fmu_type_not_offered_returns_null_and_says_why(
     cb = fmudriver.callbacks()
     assert raw_instantiate(unzipdir, model_description, fmu_type & 0xFFFFFFFF,
                            byref(cb), name=b"typed") is None
-    assert any("Co-Simulation" in m for _, _, m in messages), messages
+    assert any("is neither fmi2ModelExchange nor fmi2CoSimulation" in m for _, _, m in messages), \
+        messages
 
 
 def test_errors_are_logged_with_logging_off_until_the_host_turns_them_off(new_slave):

@@ -89,7 +89,10 @@ def test_model_description_structure(model_description):
     assert {u.variable.name for u in md.outputs} == outputs
     initial = {u.variable.name for u in md.initialUnknowns}
     calculated = {v.name for v in md.modelVariables if v.causality == "calculatedParameter"}
-    assert initial == outputs | calculated
+    derivatives = {u.variable.name for u in md.derivatives}
+    states = {u.variable.derivative.name for u in md.derivatives}
+    assert initial == outputs | calculated | derivatives | states
+    assert md.modelExchange.modelIdentifier == cs.modelIdentifier
     inputs = {v.name for v in md.modelVariables if v.causality == "input"}
     assert inputs == {"side_frame_displacement", "side_frame_velocity",
                       "side_frame_acceleration", "bolster_external_force"}

@@ -20,6 +20,7 @@ use crate::model::{
 mod advance;
 mod forcing;
 mod grid;
+mod me;
 mod outputs;
 mod quadrature;
 mod rk4;
@@ -30,6 +31,7 @@ mod tests;
 
 use advance::*;
 use grid::*;
+pub use me::{MeUpdate, ME_EVENT_TIME_TOLERANCE, ME_INDICATORS, ME_STATES};
 pub use outputs::Outputs;
 use outputs::*;
 use quadrature::*;

@@ -101,14 +101,14 @@ impl<'a> Exec<'a> {
                 "fmi2Instantiate",
                 format!("took {:.2} s", dt.as_secs_f64()),
             ));
-        } else if kind.must_fail() && !ptr.is_null() {
+        } else if kind.must_fail(fmu.model_exchange) && !ptr.is_null() {
             result = Err(self.finding(
                 l,
                 "P8",
                 kind.label(),
                 format!("fmi2Instantiate({args}) returned an instance, not NULL"),
             ));
-        } else if !kind.must_fail() && ptr.is_null() {
+        } else if !kind.must_fail(fmu.model_exchange) && ptr.is_null() {
             result = Err(self.finding(
                 l,
                 "P8",
@@ -120,6 +120,14 @@ impl<'a> Exec<'a> {
             ));
         }
         if ptr.is_null() {
+            self.failed_records.push((rec, callbacks));
+        } else if kind == InstKind::ModelExchange {
+            // A Model Exchange instance of an FMU that has the interface: the sequences model
+            // Co-Simulation only, so it is freed at once (tests/python/test_model_exchange.py
+            // and crates/fmi2-slave/tests/model_exchange.rs drive that interface).
+            let free = fmu.f.FreeInstance;
+            // SAFETY: the instance was just created by this library and is freed once.
+            unsafe { free(ptr) };
             self.failed_records.push((rec, callbacks));
         } else {
             let attributable = !matches!(

@@ -1,7 +1,7 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FrictionWedge" guid="{c40f18cf-089f-80aa-d86e-1aacbde73a8f}" description="Vertical stick-slip dynamics of a three-piece bogie friction-wedge suspension (Lyu et al. 2021), exact at its events" version="0.1.0" generationTool="friction_wedge 0.1.0 (fmi2-slave, fmu-build)" variableNamingConvention="structured" numberOfEventIndicators="10">
-  <ModelExchange modelIdentifier="FrictionWedge" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
-  <CoSimulation modelIdentifier="FrictionWedge" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="2" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+<fmiModelDescription fmiVersion="2.0" modelName="FrictionWedge" guid="{7e77057d-b75b-13be-052d-7abad1be091d}" description="Vertical stick-slip dynamics of a three-piece bogie friction-wedge suspension (Lyu et al. 2021), exact at its events" version="0.1.0" generationTool="friction_wedge 0.1.0 (fmi2-slave, fmu-build)" variableNamingConvention="structured" numberOfEventIndicators="10">
+  <ModelExchange modelIdentifier="FrictionWedge" completedIntegratorStepNotNeeded="true" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
+  <CoSimulation modelIdentifier="FrictionWedge" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="true" maxOutputDerivativeOrder="2" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="true"/>
   <UnitDefinitions>
     <Unit name="kg"><BaseUnit kg="1"/></Unit>
     <Unit name="m">

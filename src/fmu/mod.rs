@@ -406,6 +406,10 @@ impl Model for FrictionWedge {
         self.me_update(log)
     }
 
+    fn partial_derivative(&self, unknown: u32, known: u32) -> Result<f64, String> {
+        self.exact_partial(unknown, known)
+    }
+
     fn save(&self) -> Vec<u8> {
         let saved = SavedModel {
             interface: self.interface,

@@ -4,9 +4,9 @@
 //! Co-Simulation steps do, `contact_loss_action = 1` ending the simulation
 //! (`terminateSimulation`: Model Exchange has no discarded step).
 
-use fmi_core::{DiscreteUpdate, Log, LogCategory, ModelExchange};
+use fmi_core::{DiscreteUpdate, Interface, Log, LogCategory, ModelExchange};
 
-use super::{describe, ContactLossAction, FrictionWedge};
+use super::{describe, vr, ContactLossAction, FrictionWedge};
 use crate::solver::{Simulator, SolverState, ME_STATES};
 
 impl FrictionWedge {
@@ -149,3 +149,63 @@ impl ModelExchange for FrictionWedge {
         Ok(())
     }
 }
+
+impl FrictionWedge {
+    /// ∂`unknown`/∂`known` at the current point in the current mode: a central difference
+    /// with a step of the known's nominal size, on a copy whose mode stays fixed (inputs act
+    /// as in Model Exchange, without a decision). Exact up to rounding: in a mode every Real
+    /// output and derivative is a polynomial of degree ≤ 2 in each state and input (affine
+    /// forces and accelerations, the friction power bilinear in Y_b and Ẏ_b, Y_b²).
+    pub(super) fn exact_partial(&self, unknown: u32, known: u32) -> Result<f64, String> {
+        let sim = self.settled().ok_or("the simulation is not initialized")?;
+        let sim = sim.into_owned();
+        let state = STATE_VRS.iter().position(|&s| s == known);
+        let step = match state {
+            Some(k) => sim.me_nominals()[k],
+            None => self.input_step(known, &sim)?,
+        };
+        let at = |delta: f64| -> Result<f64, String> {
+            let mut m = self.probe(sim.clone());
+            m.interface = Interface::ModelExchange;
+            match state {
+                Some(k) => {
+                    let sim = m.initialized_mut()?;
+                    let mut x = sim.me_states();
+                    x[k] += delta;
+                    let t = sim.state().time;
+                    sim.me_set(t, &x).map_err(|e| e.message)?;
+                }
+                None => {
+                    let value = m.read_float64(known)?;
+                    m.write_float64(known, value + delta)?;
+                }
+            }
+            m.read_float64(unknown)
+        };
+        Ok((at(step)? - at(-step)?) / (2.0 * step))
+    }
+
+    /// The step of a central difference in the input `known`: its nominal size.
+    fn input_step(&self, known: u32, sim: &Simulator) -> Result<f64, String> {
+        let [y, v, ..] = sim.me_nominals();
+        let p = sim.parameters();
+        match known {
+            vr::side_frame_displacement => Ok(y),
+            vr::side_frame_velocity => Ok(v),
+            vr::side_frame_acceleration => Ok(p.gravity.max(1.0)),
+            vr::bolster_external_force => Ok((p.bolster_mass * p.gravity).max(1.0)),
+            _ => Err(format!(
+                "value reference {known} is not a Real input or a state"
+            )),
+        }
+    }
+}
+
+/// The continuous states' value references, in state order.
+const STATE_VRS: [u32; ME_STATES] = [
+    vr::bolster_displacement,
+    vr::bolster_velocity,
+    vr::friction_energy,
+    vr::displacement_integral,
+    vr::displacement_squared_integral,
+];

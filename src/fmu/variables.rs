@@ -313,6 +313,7 @@ pub static INFO: ModelInfo = ModelInfo {
     events_description: "Every stick/slip mode switch, with its time, kind and bolster \
                          displacement",
     generation_tool: fmi_core::generation_tool!(),
+    provides_directional_derivative: true,
     model_exchange: Some(ModelExchangeInfo {
         event_indicators: ME_INDICATORS,
     }),

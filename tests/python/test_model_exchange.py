@@ -175,3 +175,80 @@ def test_calls_of_the_other_interface_are_refused():
         fmu.getDerivatives(pdx, 4)  # nx is 5
     fmu.terminate()
     fmu.freeInstance()
+
+
+def _me_instance(**start):
+    from fmpy.fmi2 import FMU2Model
+    md = read_model_description(str(FMU))
+    unzipdir = fmudriver.extract(FMU).unzipdir
+    fmu = FMU2Model(guid=md.guid, unzipDirectory=str(unzipdir),
+                    modelIdentifier=md.modelExchange.modelIdentifier, instanceName="dd")
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    vrs = {v.name: v.valueReference for v in md.modelVariables}
+    for name, value in start.items():
+        fmu.setReal([vrs[name]], [value])
+    fmu.exitInitializationMode()
+    fmu.newDiscreteStates()
+    fmu.enterContinuousTimeMode()
+    return fmu, md, vrs
+
+
+def _pointer(values):
+    return values.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
+
+
+@pytest.mark.parametrize("start", [{"initial_bolster_velocity": 0.1},
+                                   {"initial_bolster_velocity": -0.1,
+                                    "initial_bolster_displacement": 0.004},
+                                   {}])
+def test_directional_derivatives_match_central_differences_of_the_fmus_derivatives(start):
+    """J = d(derivatives, outputs)/d(states, inputs) from fmi2GetDirectionalDerivative against
+    central differences of fmi2GetDerivatives / fmi2GetReal (sliding up, down, stuck)."""
+    fmu, md, vrs = _me_instance(**start)
+    states = [d.variable.derivative.valueReference for d in md.derivatives]
+    ders = [d.variable.valueReference for d in md.derivatives]
+    outputs = [vrs[n] for n in ("bolster_acceleration", "normal_force_wedge_side_frame",
+                                "friction_force_wedge_bolster", "force_on_side_frame",
+                                "bolster_absolute_acceleration")]
+    x0 = np.zeros(5)
+    fmu.getContinuousStates(_pointer(x0), 5)
+    x0 += [1e-3, 0.0, 0.1, 1e-4, 1e-6]  # away from the start values
+    nominal = np.zeros(5)
+    fmu.getNominalsOfContinuousStates(_pointer(nominal), 5)
+    worst = 0.0
+    for j, known in enumerate(states):
+        exact = fmu_column = None
+        fmu.setContinuousStates(_pointer(x0.copy()), 5)
+        fmu_column = fmu.getDirectionalDerivative(ders + outputs, [known], [1.0])
+        d = 1e-6 * nominal[j]
+        sides = []
+        for sign in (1.0, -1.0):
+            x = x0.copy()
+            x[j] += sign * d
+            fmu.setContinuousStates(_pointer(x), 5)
+            dx = np.zeros(5)
+            fmu.getDerivatives(_pointer(dx), 5)
+            sides.append(np.concatenate([dx, fmu.getReal(outputs)]))
+        exact = (sides[0] - sides[1]) / (2 * d)
+        scale = np.maximum(np.abs(exact), 1e-6 * np.max(np.abs(exact)) + 1e-12)
+        worst = max(worst, float(np.max(np.abs(np.array(fmu_column) - exact) / scale)))
+    fmu.setContinuousStates(_pointer(x0.copy()), 5)
+    force = vrs["bolster_external_force"]
+    column = fmu.getDirectionalDerivative(ders + outputs, [force], [1.0])
+    sides = []
+    for sign in (1.0, -1.0):
+        fmu.setReal([force], [sign * 1.0])
+        dx = np.zeros(5)
+        fmu.getDerivatives(_pointer(dx), 5)
+        sides.append(np.concatenate([dx, fmu.getReal(outputs)]))
+    fd = (sides[0] - sides[1]) / 2.0
+    worst = max(worst, float(np.max(np.abs(np.array(column) - fd)
+                                    / np.maximum(np.abs(fd), 1e-9))))
+    print(f"{start}: worst relative difference {worst:.1e}")
+    assert worst <= 1e-6
+    with pytest.raises(FMICallException):
+        fmu.getDirectionalDerivative([vrs["wedge_mass"]], [states[0]], [1.0])  # not an unknown
+    fmu.terminate()
+    fmu.freeInstance()

@@ -126,6 +126,9 @@ pub struct ModelInfo {
     /// The model's part of `generationTool`: its crate and version
     /// ([`generation_tool!`](crate::generation_tool)).
     pub generation_tool: &'static str,
+    /// The model gives exact partial derivatives of its derivatives and Float64 outputs with
+    /// respect to its continuous states and Float64 inputs ([`crate::Model::partial_derivative`]).
+    pub provides_directional_derivative: bool,
     /// The Model Exchange interface, if the model has one (its continuous states are the
     /// variables that a variable is [`Variable::derivative_of`], in the order of those).
     pub model_exchange: Option<ModelExchangeInfo>,

@@ -33,6 +33,7 @@ static INFO: ModelInfo = ModelInfo {
     max_output_derivative_order: 0,
     events_description: "none",
     generation_tool: "fmi2-slave tests",
+    provides_directional_derivative: false,
     model_exchange: None,
 };
 

@@ -41,6 +41,7 @@ static INFO: ModelInfo = ModelInfo {
     max_output_derivative_order: 0,
     events_description: "bounces",
     generation_tool: "fmi2-slave tests",
+    provides_directional_derivative: false,
     model_exchange: Some(ModelExchangeInfo {
         event_indicators: 1,
     }),

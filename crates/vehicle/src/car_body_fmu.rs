@@ -169,6 +169,7 @@ pub static INFO: ModelInfo = ModelInfo {
     max_output_derivative_order: 0,
     events_description: "Discrete events (the car-body model has none)",
     generation_tool: fmi_core::generation_tool!(),
+    provides_directional_derivative: false,
     model_exchange: None,
 };
 

@@ -113,6 +113,7 @@ pub static INFO: ModelInfo = ModelInfo {
     max_output_derivative_order: 3,
     events_description: "Discrete events (the track model has none)",
     generation_tool: fmi_core::generation_tool!(),
+    provides_directional_derivative: false,
     model_exchange: None,
 };
 

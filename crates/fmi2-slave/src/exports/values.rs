@@ -119,19 +119,26 @@ pub unsafe fn fmi2SetString<M: Fmi2Model>(
 
 pub unsafe fn fmi2GetDirectionalDerivative<M: Fmi2Model>(
     c: fmi2Component,
-    _vUnknown_ref: *const fmi2ValueReference,
-    _nUnknown: usize,
-    _vKnown_ref: *const fmi2ValueReference,
-    _nKnown: usize,
-    _dvKnown: *const fmi2Real,
-    _dvUnknown: *mut fmi2Real,
+    vUnknown_ref: *const fmi2ValueReference,
+    nUnknown: usize,
+    vKnown_ref: *const fmi2ValueReference,
+    nKnown: usize,
+    dvKnown: *const fmi2Real,
+    dvUnknown: *mut fmi2Real,
 ) -> fmi2Status {
+    const F: &str = "fmi2GetDirectionalDerivative";
     unsafe {
-        with::<M>(c, "fmi2GetDirectionalDerivative", |i| {
-            i.error(
-                "fmi2GetDirectionalDerivative",
-                "not provided (providesDirectionalDerivative=\"false\")",
-            )
+        with::<M>(c, F, |i| {
+            let arrays = (
+                slice(vUnknown_ref, nUnknown),
+                slice(vKnown_ref, nKnown),
+                slice(dvKnown, nKnown),
+                slice_mut(dvUnknown, nUnknown),
+            );
+            let (Some(unknowns), Some(knowns), Some(seed), Some(out)) = arrays else {
+                return i.error(F, "an array is NULL");
+            };
+            i.directional_derivative(unknowns, knowns, seed, out)
         })
     }
 }

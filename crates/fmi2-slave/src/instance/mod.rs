@@ -10,6 +10,7 @@ use fmi_core::state_blob;
 use fmi_core::variables::{BaseType, Causality, Variable};
 use fmi_core::{Experiment, Interface, LogCategory, StepEnd, StepReport, StepStop};
 
+mod directional;
 mod model_exchange;
 mod snapshot;
 pub use model_exchange::EventInfo;

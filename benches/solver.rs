@@ -37,10 +37,10 @@ fn run(options: SolverOptions) -> (Vec<f64>, u64) {
 }
 
 /// Every grid value, event and final statistic of both settings, one `name value bits` a line.
-fn dump(exact: SolverOptions, with_stats: SolverOptions) -> String {
+fn dump(exact: SolverOptions, with_stats: SolverOptions, fmu: SolverOptions) -> String {
     use std::fmt::Write;
     let mut out = String::new();
-    for (name, opts) in [("exact", exact), ("stats", with_stats)] {
+    for (name, opts) in [("exact", exact), ("stats", with_stats), ("fmu", fmu)] {
         let mut sim =
             Simulator::new(Parameters::default(), Excitation::default(), opts, 0.0, 0.0).unwrap();
         let mut events = Vec::new();
@@ -57,7 +57,7 @@ fn dump(exact: SolverOptions, with_stats: SolverOptions) -> String {
                 }
             }
         }
-        let s = sim.state();
+        let s = sim.statistics();
         for (what, v) in [
             ("friction_energy", s.friction_energy),
             ("integral_y", s.integral_displacement),
@@ -123,10 +123,11 @@ fn main() {
         println!("{:.6}", median_ms(n, exact).1);
         return;
     }
-    // `SOLVER_BENCH_DUMP=file`: write the grid values and events of the exact run (and the
-    // statistics of the FMU's setting) as exact bit patterns, for comparing two builds.
+    // `SOLVER_BENCH_DUMP=file`: write the grid values and events of the plain exact run, of
+    // the run with statistics and of the FMU's setting (with their final statistics) as exact
+    // bit patterns, for comparing two builds.
     if let Ok(path) = std::env::var("SOLVER_BENCH_DUMP") {
-        std::fs::write(&path, dump(exact, with_stats)).unwrap();
+        std::fs::write(&path, dump(exact, with_stats, fmu_setting)).unwrap();
         println!("wrote {path}");
         return;
     }

@@ -20,7 +20,7 @@ use settings::Settings;
 pub use variables::{var, vr, ContactLossAction, INFO, VARIABLES};
 
 /// Format version of the model part of the FMU state.
-const MODEL_STATE_VERSION: u16 = 4;
+const MODEL_STATE_VERSION: u16 = 5;
 
 /// The FrictionWedge model as an FMI slave.
 #[derive(Debug, Clone)]

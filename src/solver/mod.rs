@@ -14,8 +14,10 @@ pub use events::{first_zero, sign_after, GuardJet, ROOT_TOLERANCE};
 pub use exact::{Motion, SlideSegment, TrigCache};
 pub use mode::{Method, Mode, StickRule};
 pub use signal::{Jet, Signal};
-pub use simulator::{Advance, Event, EventKind, Outputs, Simulator, SolverOptions};
-pub use state::{Anchor, Excitation, ExcitationSource, Horizon, InputTrajectory, SolverState};
+pub use simulator::{Advance, Event, EventKind, Outputs, Simulator, SolverOptions, Statistics};
+pub use state::{
+    Anchor, Excitation, ExcitationSource, Horizon, InputTrajectory, SolverState, StatisticsMark,
+};
 
 /// A reproducible uniform generator on [0, 1) for the unit tests (xorshift64).
 #[cfg(test)]

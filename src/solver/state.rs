@@ -145,6 +145,57 @@ impl Horizon {
     }
 }
 
+/// Where the tracked statistics were last brought up to date (numerics.md §7). The state's
+/// integrals (`friction_energy`, `integral_displacement`, `integral_displacement_squared`)
+/// hold their values at this point; from there to the state's time they are the current
+/// mode's closed form, added in one evaluation when the mode ends, at an excitation-period
+/// boundary, when the inputs change, and computed (not stored) when read
+/// (`Simulator::statistics`). Part of the state, so a restored state adds the same doubles.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub enum StatisticsMark {
+    /// The integrals are up to date.
+    #[default]
+    Settled,
+    /// Stuck since `time` (Y_b constant since then).
+    Stick {
+        /// Absolute time [s].
+        time: f64,
+    },
+    /// Sliding in the closed form of the statistics since local time `s` of the mode.
+    Slide {
+        /// Local time [s].
+        s: f64,
+        /// Y_b there [m].
+        displacement: f64,
+        /// Ẏ_b there [m/s].
+        velocity: f64,
+        /// The lanes `[sin θ1, sin θ2]`, `[cos θ1, cos θ2]` of the segment's angles there.
+        sin: [f64; 2],
+        cos: [f64; 2],
+    },
+}
+
+impl StatisticsMark {
+    /// Its continuous values (0 for those it lacks), for the state's bound.
+    fn values(&self) -> [f64; 3] {
+        match *self {
+            StatisticsMark::Settled => [0.0; 3],
+            StatisticsMark::Stick { time } => [time, 0.0, 0.0],
+            StatisticsMark::Slide {
+                s,
+                displacement,
+                velocity,
+                sin,
+                cos,
+            } => {
+                // The lanes are sines and cosines: |x| ≤ 1 (NaN fails).
+                let unit = sin.iter().chain(&cos).all(|x| x.abs() <= 1.0);
+                [s, displacement, if unit { velocity } else { f64::NAN }]
+            }
+        }
+    }
+}
+
 /// Everything that evolves in time.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SolverState {
@@ -166,7 +217,7 @@ pub struct SolverState {
     pub event_count: u64,
     /// Energy dissipated by friction on all faces of the suspension since the start [J].
     pub friction_energy: f64,
-    /// ∫ Y_b dt since the start [m s].
+    /// ∫ Y_b dt since the start [m s] (these three at `statistics_mark`).
     pub integral_displacement: f64,
     /// ∫ Y_b² dt since the start [m² s].
     pub integral_displacement_squared: f64,
@@ -176,6 +227,8 @@ pub struct SolverState {
     pub period_integral_displacement: f64,
     /// ∫ Y_b² dt at the end of the last completed period [m² s].
     pub period_integral_displacement_squared: f64,
+    /// Where the three integrals above were last brought up to date.
+    pub statistics_mark: StatisticsMark,
     /// Host inputs over the current step.
     pub inputs: InputTrajectory,
     /// Root of the current mode's closed form.
@@ -200,6 +253,7 @@ impl SolverState {
         // The span from the inputs' reference time, scaled so that its bound is MAX_STATE too.
         let span =
             (self.time - self.inputs.reference_time) * (limits::MAX_STATE / limits::MAX_INPUT_SPAN);
+        let mark = self.statistics_mark.values();
         let values = [
             span,
             self.time,
@@ -211,6 +265,9 @@ impl SolverState {
             self.period_integral_displacement,
             self.period_integral_displacement_squared,
             self.inputs.reference_time,
+            mark[0],
+            mark[1],
+            mark[2],
         ];
         // NaN fails the comparison; one pass without branches.
         if values
@@ -225,8 +282,8 @@ impl SolverState {
 
     #[cold]
     #[inline(never)]
-    fn unbounded(&self, values: &[f64; 10]) -> ModelError {
-        const NAMES: [&str; 10] = [
+    fn unbounded(&self, values: &[f64; 13]) -> ModelError {
+        const NAMES: [&str; 13] = [
             "",
             "time",
             "bolster_displacement",
@@ -237,6 +294,9 @@ impl SolverState {
             "period_integral_displacement",
             "period_integral_displacement_squared",
             "inputs.reference_time",
+            "statistics_mark",
+            "statistics_mark",
+            "statistics_mark",
         ];
         let culprit = NAMES
             .iter()
@@ -280,6 +340,7 @@ impl SolverState {
             completed_periods: 0,
             period_integral_displacement: 0.0,
             period_integral_displacement_squared: 0.0,
+            statistics_mark: StatisticsMark::Settled,
             inputs: InputTrajectory::default(),
             anchor: Anchor {
                 time: 0.0,

@@ -104,7 +104,7 @@ fn energy_balance(p: Parameters, amplitude: f64, frequency: f64, t_end: f64) -> 
             }
             events += advance(&mut sim, d).len();
         }
-        let fe = sim.state().friction_energy;
+        let fe = sim.statistics().friction_energy;
         let lhs = 2.0 * (energy(&sim) - e0);
         let rhs = 2.0 * work - fe;
         // 1e-9 of the friction energy, plus rounding of the energy terms (frictionless sets).
@@ -124,7 +124,7 @@ fn energy_balance(p: Parameters, amplitude: f64, frequency: f64, t_end: f64) -> 
     // the same friction energy as the finely cut run checked above.
     let mut whole = simulator(p, amplitude, frequency);
     advance(&mut whole, t_end);
-    let fe = sim.state().friction_energy;
+    let fe = sim.statistics().friction_energy;
     // Cutting the run at event times and quadrature nodes adds no events (a version before
     // commit 0ed991e reported 42 instead of 40 events at 5 Hz here).
     assert_eq!(sim.state().event_count, events as u64);
@@ -134,13 +134,13 @@ fn energy_balance(p: Parameters, amplitude: f64, frequency: f64, t_end: f64) -> 
         "events: cut run vs one call"
     );
     assert!(
-        (whole.state().friction_energy - fe).abs() <= 1e-9 * fe.abs() + 1e-14,
+        (whole.statistics().friction_energy - fe).abs() <= 1e-9 * fe.abs() + 1e-14,
         "one call: friction energy {} vs {fe}",
-        whole.state().friction_energy
+        whole.statistics().friction_energy
     );
     EnergyRun {
         max_mismatch,
-        friction_energy: sim.state().friction_energy,
+        friction_energy: sim.statistics().friction_energy,
         own_friction_energy: dissipated,
         events,
     }
@@ -217,7 +217,7 @@ fn stepped_friction_energy_error(
         t = (t + step).min(t_end);
         advance(&mut sim, t);
     }
-    (sim.state().friction_energy - own) / own
+    (sim.statistics().friction_energy - own) / own
 }
 
 #[test]

@@ -59,3 +59,50 @@ impl DirectForm {
         Some((y, v))
     }
 }
+
+impl SlideSegment {
+    /// A lower bound over all local times of an affine law `law · [Y_b, g + Ÿ_s, F, 1]` (a
+    /// normal force), or None where the closed form does not give one. It needs the direct
+    /// form with a constant particular solution q0, a base acceleration `acc` that is a
+    /// harmonic of the forcing's ν plus a constant and a constant external force `force`:
+    /// then the law is `K + (harmonic of Ω) + (harmonic of ν)`, at least `K - R_Ω - R_ν`
+    /// with each amplitude bounded by the sum of its two coefficients' magnitudes. The bound
+    /// is lowered by 1e-6 of the magnitudes of all terms, far beyond their rounding.
+    pub(crate) fn affine_lower_bound(
+        &self,
+        law: &[f64; 4],
+        gravity: f64,
+        acc: &Signal,
+        force: &Signal,
+    ) -> Option<f64> {
+        let [a1, b1, cc, dd] = self.direct?;
+        let constant = |s: &Signal| s.poly[1..].iter().all(|q| *q == 0.0);
+        let same_harmonic =
+            !acc.has_harmonic() || (self.forcing.has_harmonic() && acc.omega == self.forcing.omega);
+        if !(self.constant_particular
+            && constant(acc)
+            && constant(force)
+            && !force.has_harmonic()
+            && same_harmonic)
+        {
+            return None;
+        }
+        let (ac, as_) = if acc.has_harmonic() {
+            (acc.cos_amplitude, acc.sin_amplitude)
+        } else {
+            (0.0, 0.0)
+        };
+        let [l0, l1, l2, l3] = *law;
+        let (q0, a0, f0) = (self.particular[0], acc.poly[0], force.poly[0]);
+        let k = l0 * q0 + l1 * (gravity + a0) + l2 * f0 + l3;
+        let r_omega = l0.abs() * (a1.abs() + b1.abs());
+        let (nu_c, nu_s) = (l0 * cc + l1 * ac, l0 * dd + l1 * as_);
+        let r_nu = nu_c.abs() + nu_s.abs();
+        let scale = l0.abs() * (q0.abs() + a1.abs() + b1.abs() + cc.abs() + dd.abs())
+            + l1.abs() * (gravity.abs() + a0.abs() + ac.abs() + as_.abs())
+            + (l2 * f0).abs()
+            + l3.abs();
+        let bound = k - r_omega - r_nu - 1e-6 * scale;
+        bound.is_finite().then_some(bound)
+    }
+}

@@ -42,6 +42,8 @@ pub(crate) struct SlideStatistics {
     /// l Ÿ_s = k - r.
     pub(super) k: f64,
     pub(super) inv_l: f64,
+    /// A bound of |∫P| over any span of the segment (see [`SlideStatistics::energy_bound`]).
+    pub(super) energy_bound: f64,
 }
 
 impl SlideStatistics {
@@ -87,6 +89,17 @@ impl SlideStatistics {
         } else {
             (0.0, 0.0)
         };
+        // |y| ≤ Y and |v| ≤ V for all s, from the direct form's coefficients.
+        let y_max = a1.abs() + b1.abs() + hc.abs() + hd.abs() + q0.abs();
+        let v_max = w * (a1.abs() + b1.abs()) + nu.abs() * (hc.abs() + hd.abs());
+        let k = seg.forcing.poly[0] + l * acc.poly[0];
+        let [c0, c1, c2, c3] = *law;
+        let (dy, half_dy2, half_dv2) = (2.0 * y_max, 2.0 * y_max * y_max, 2.0 * v_max * v_max);
+        let int_v_acc = (k.abs() * dy + half_dv2 + seg.omega2 * half_dy2) / l.abs();
+        let energy = c0.abs() * half_dy2
+            + c1.abs() * (gravity.abs() * dy + int_v_acc)
+            + (c2 * force.poly[0]).abs() * dy
+            + c3.abs() * dy;
         Some(Self {
             p0: seg.forcing.poly[0],
             c: if harmonic {
@@ -116,9 +129,17 @@ impl SlideStatistics {
             law: *law,
             gravity,
             force: force.poly[0],
-            k: seg.forcing.poly[0] + l * acc.poly[0],
+            k,
             inv_l: 1.0 / l,
+            // Four times the bound of each term, for the rounding of the endpoint values.
+            energy_bound: 4.0 * energy,
         })
+    }
+
+    /// A bound of the friction energy [`SlideStatistics::increments`] computes over any span
+    /// of the segment (from bounds of |y| and |v| for all s): what a deferred sum may add.
+    pub(crate) fn energy_bound(&self) -> f64 {
+        self.energy_bound
     }
 
     /// G(s) of ∫y² from (sin, cos) of θ1, θ2 as lanes.
@@ -185,7 +206,7 @@ pub(crate) fn angles_at(seg: &SlideSegment, cache: &TrigCache, s: f64) -> (F2, F
     }
 }
 
-/// The lanes of a [`TrigCache`] as they are now (for the grid path).
-pub(crate) fn cached_angles(cache: &TrigCache) -> (F2, F2) {
+/// The lanes of a [`TrigCache`] as they are now.
+fn cached_angles(cache: &TrigCache) -> (F2, F2) {
     (F2::load(&cache.sin), F2::load(&cache.cos))
 }

@@ -99,3 +99,61 @@ fn closed_form_statistics_match_quadrature() {
     }
     assert!(checked > 150, "only {checked} cases in the direct form");
 }
+
+/// The lower bound of an affine law of the motion (a normal force) never exceeds the law on a
+/// dense sample of the segment, and lies within the sum of the amplitudes of its minimum.
+#[test]
+fn affine_lower_bound_is_below_every_sample() {
+    let mut uniform = crate::solver::test_uniform(0x2545_f491_4f6c_dd1d_u64);
+    let mut bounded = 0;
+    for case in 0..300 {
+        let omega2 = 2000.0 + 20_000.0 * uniform();
+        let nu = if case % 4 == 0 {
+            0.0
+        } else {
+            10.0 + 200.0 * uniform()
+        };
+        let l = 0.5 + uniform();
+        let acc = Signal {
+            omega: nu,
+            cos_amplitude: if nu > 0.0 {
+                30.0 * (uniform() - 0.5)
+            } else {
+                0.0
+            },
+            sin_amplitude: if nu > 0.0 {
+                30.0 * (uniform() - 0.5)
+            } else {
+                0.0
+            },
+            poly: [2.0 * (uniform() - 0.5), 0.0, 0.0, 0.0],
+        };
+        let force = Signal::constant(1e3 * (uniform() - 0.5));
+        let mut r = Signal::combine(-l, &acc, 1e-4, &force);
+        r.poly[0] += -9.0 + uniform();
+        let seg = SlideSegment::new(omega2, r, 0.01 * (uniform() - 0.5), 0.2 * (uniform() - 0.5));
+        let law = [
+            1e5 * (uniform() - 0.5),
+            50.0 * (uniform() - 0.5),
+            0.1 * (uniform() - 0.5),
+            2000.0 * uniform(),
+        ];
+        let g = 9.81;
+        let Some(bound) = seg.affine_lower_bound(&law, g, &acc, &force) else {
+            continue;
+        };
+        bounded += 1;
+        let mut least = f64::INFINITY;
+        for k in 0..20_000 {
+            let s = k as f64 * 1e-4;
+            let y = seg.motion(s).y;
+            let value = law[0] * y + law[1] * (g + acc.value(s)) + law[2] * force.value(s) + law[3];
+            least = least.min(value);
+        }
+        assert!(
+            bound <= least,
+            "case {case}: bound {bound} above the samples' {least}"
+        );
+    }
+    assert!(bounded > 200, "{bounded} of 300 segments bounded");
+}

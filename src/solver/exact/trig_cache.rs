@@ -74,6 +74,12 @@ impl TrigCache {
         self.valid && self.s == s
     }
 
+    /// The lanes `[sin θ1, sin θ2]`, `[cos θ1, cos θ2]` as they are now.
+    #[inline]
+    pub(crate) fn lanes(&self) -> ([f64; 2], [f64; 2]) {
+        (self.sin, self.cos)
+    }
+
     /// (sin, cos) of angle `k` (0: θ1, 1: θ2).
     #[inline]
     pub(super) fn angle(&self, k: usize) -> (f64, f64) {

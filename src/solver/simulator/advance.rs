@@ -86,6 +86,7 @@ impl Simulator {
                 Piece::ToEnd => {
                     self.state.time = t_b;
                     if boundary {
+                        self.settle_statistics();
                         self.state.completed_periods += 1;
                         self.state.period_integral_displacement = self.state.integral_displacement;
                         self.state.period_integral_displacement_squared =
@@ -156,6 +157,8 @@ impl Simulator {
     }
 
     pub(super) fn switch(&mut self, kind: EventKind, to: Mode, t: f64, y: f64) -> Event {
+        // The mode's integrals up to the switch (a slide's are settled at its velocity zero).
+        self.settle_statistics();
         let from = self.state.mode;
         self.state.mode = to;
         self.state.event_count += 1;

@@ -11,8 +11,6 @@ pub(super) enum GridKind {
     Direct,
     /// Sliding, the sinc form (near resonance).
     General,
-    /// Statistics tracked: the step's integrals too (`Grid::tracked` says stuck or direct).
-    Tracked,
 }
 
 /// The certified fast path of `advance_to`, armed after each slow call when the closed form
@@ -31,9 +29,6 @@ pub(super) struct Grid {
     pub(super) form: DirectForm,
     /// The rotation cache's step tolerance for a direct form (-1 otherwise: no rotation).
     pub(super) tolerance: f64,
-    /// With [`GridKind::Tracked`]: [`GridKind::Stick`] or [`GridKind::Direct`] (a slide then
-    /// has the statistics' closed form).
-    pub(super) tracked: GridKind,
 }
 
 impl Grid {
@@ -44,7 +39,6 @@ impl Grid {
         kind: GridKind::Stick,
         form: DirectForm::ZERO,
         tolerance: -1.0,
-        tracked: GridKind::Stick,
     };
 
     /// Disarms (the rest is not read until armed again).
@@ -64,7 +58,6 @@ pub(super) struct GridUndo {
     pub(super) displacement: f64,
     pub(super) velocity: f64,
     pub(super) fresh_start: bool,
-    pub(super) statistics: [f64; 3],
 }
 
 impl GridUndo {
@@ -77,11 +70,6 @@ impl GridUndo {
             displacement: s.bolster_displacement,
             velocity: s.bolster_velocity,
             fresh_start: s.fresh_start,
-            statistics: [
-                s.friction_energy,
-                s.integral_displacement,
-                s.integral_displacement_squared,
-            ],
         }
     }
 
@@ -93,11 +81,6 @@ impl GridUndo {
         s.bolster_displacement = self.displacement;
         s.bolster_velocity = self.velocity;
         s.fresh_start = self.fresh_start;
-        [
-            s.friction_energy,
-            s.integral_displacement,
-            s.integral_displacement_squared,
-        ] = self.statistics;
     }
 }
 
@@ -131,10 +114,6 @@ impl Simulator {
         if !covered {
             return false;
         }
-        if grid.kind == GridKind::Tracked {
-            self.grid_step_with_statistics(s_b, t_end);
-            return true;
-        }
         if grid.kind != GridKind::Stick {
             self.grid_slide_to(s_b);
         }
@@ -161,40 +140,6 @@ impl Simulator {
         (y, v)
     }
 
-    /// [`Simulator::grid_step`] with the statistics: the same evaluation, and the step's
-    /// closed-form integrals (a slide is armed with statistics only when it has them).
-    #[inline(never)]
-    pub(super) fn grid_step_with_statistics(&mut self, s_b: f64, t_end: f64) {
-        let grid = &self.grid;
-        // Armed with statistics, a slide always has their closed form (see `arm`).
-        if grid.tracked != GridKind::Stick {
-            let s0 = self.state.time - grid.anchor;
-            let start = (self.state.bolster_displacement, self.state.bolster_velocity);
-            let angles0 = cached_angles(&self.state.trig);
-            let end = self.grid_slide_to(s_b);
-            let angles1 = cached_angles(&self.state.trig);
-            let increments = self
-                .slide_stats
-                .as_ref()
-                .map(|stats| stats.increments((s0, s_b), (angles0, angles1), start, end));
-            if let Some((e, iy, iy2)) = increments {
-                self.add_statistics(e, iy, iy2);
-            }
-        } else {
-            let (y, len) = (self.state.bolster_displacement, t_end - self.state.time);
-            self.add_statistics(0.0, y * len, y * y * len);
-        }
-        self.state.time = t_end;
-    }
-
-    /// Adds a piece's friction energy, ∫Y_b and ∫Y_b².
-    #[inline(always)]
-    pub(super) fn add_statistics(&mut self, energy: f64, int_y: f64, int_y2: f64) {
-        self.state.friction_energy += energy;
-        self.state.integral_displacement += int_y;
-        self.state.integral_displacement_squared += int_y2;
-    }
-
     /// A grid step of a slide the rotation does not cover (a new step, the 128th rotation,
     /// the sinc form).
     #[inline(never)]
@@ -204,7 +149,7 @@ impl Simulator {
             // Never armed without the slide cached.
             _ => (self.state.bolster_displacement, self.state.bolster_velocity),
         };
-        if self.grid.kind == GridKind::Direct || self.grid.tracked == GridKind::Direct {
+        if self.grid.kind == GridKind::Direct {
             // The evaluation may have cached a new step.
             self.grid.tolerance = self.state.trig.step_tolerance();
         }
@@ -250,8 +195,9 @@ impl Simulator {
         } else {
             -1.0
         };
-        // With statistics a slide needs their closed form and the angles at the current state.
-        let closed = kind == GridKind::Direct && self.slide_stats.is_some();
+        // With statistics a slide needs their closed form (marked, added where the slide
+        // ends: a grid step does not touch them) and the angles at the current state.
+        let closed = kind == GridKind::Direct && self.slide_statistics_deferrable();
         if track && kind != GridKind::Stick && !(closed && self.state.trig.holds(s_a)) {
             return;
         }
@@ -261,14 +207,33 @@ impl Simulator {
             Some(boundary) if track => limit.min((boundary - anchor).next_down()),
             _ => limit,
         };
+        if track && self.state.statistics_mark == StatisticsMark::Settled {
+            // The grid steps' integrals are added from here (where the slide or the stick
+            // ends, or when read).
+            self.state.statistics_mark = match kind {
+                GridKind::Stick => StatisticsMark::Stick {
+                    time: self.state.time,
+                },
+                _ => {
+                    // The rotation cache holds the angles at s_a (checked above).
+                    let (sn, cs) = self.state.trig.lanes();
+                    StatisticsMark::Slide {
+                        s: s_a,
+                        displacement: self.state.bolster_displacement,
+                        velocity: self.state.bolster_velocity,
+                        sin: sn,
+                        cos: cs,
+                    }
+                }
+            };
+        }
         self.grid = Grid {
             limit,
             anchor,
             s: f64::NEG_INFINITY,
-            kind: if track { GridKind::Tracked } else { kind },
+            kind,
             form,
             tolerance,
-            tracked: kind,
         };
     }
 

@@ -3,13 +3,12 @@
 use serde::{Deserialize, Serialize};
 
 use super::events::{first_zero, sign_after, GuardJet};
-use super::exact::{
-    angles_at, cached_angles, DirectForm, Motion, SlideSegment, SlideStatistics, TrigCache,
-};
+use super::exact::{angles_at, DirectForm, Motion, SlideSegment, SlideStatistics, TrigCache};
+use super::pair::F2;
 use super::trig::sin_cos;
 use super::{
     Excitation, ExcitationSource, Horizon, InputTrajectory, Method, Mode, Signal, SolverState,
-    StickRule,
+    StatisticsMark, StickRule,
 };
 use crate::model::limits;
 use crate::model::{
@@ -24,6 +23,7 @@ mod outputs;
 mod quadrature;
 mod rk4;
 mod slide;
+mod statistics;
 mod stick;
 #[cfg(test)]
 mod tests;
@@ -34,6 +34,7 @@ pub use outputs::Outputs;
 use outputs::*;
 use quadrature::*;
 use slide::*;
+pub use statistics::Statistics;
 use stick::*;
 
 /// Choices of the numerical method and the stick rule.
@@ -240,6 +241,8 @@ impl Simulator {
             return;
         }
         self.disarm();
+        // The statistics so far, by the closed form of the mode they were marked in.
+        self.settle_statistics();
         if options != self.options {
             // Guards and certified horizons depend on the options.
             self.active = None;
@@ -258,9 +261,20 @@ impl Simulator {
     pub fn set_state(&mut self, state: SolverState) -> Result<(), ModelError> {
         state.check_bounded()?;
         self.disarm();
-        self.state = state;
+        let previous = std::mem::replace(&mut self.state, state);
         self.active = None;
+        self.slide_stats = None;
         self.signals_memo.set(None);
+        if !self.statistics_mark_fits() {
+            self.state = previous;
+            self.signals_memo.set(None);
+            return Err(ModelError::other(
+                "state",
+                "the statistics mark does not fit the mode (a slide's needs the closed form of \
+                 its statistics)"
+                    .to_string(),
+            ));
+        }
         Ok(())
     }
 
@@ -274,6 +288,8 @@ impl Simulator {
             return;
         }
         self.disarm();
+        // The statistics up to now, by the closed form of the old inputs.
+        self.settle_statistics();
         self.state.inputs = inputs;
         self.signals_memo.set(None);
         self.reanchor();

@@ -146,7 +146,7 @@ impl Simulator {
             wedge_horizontal_displacement: horizontal * y,
             forces,
             force_on_side_frame: forces.force_on_side_frame(p, y),
-            friction_energy: s.friction_energy,
+            friction_energy: self.statistics().friction_energy,
             sticking: s.mode == Mode::Stick,
             stick_count: s.stick_count,
             sliding_direction: s.mode.sign(),

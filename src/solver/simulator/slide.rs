@@ -44,24 +44,11 @@ impl Simulator {
         let anchor = self.state.anchor;
         let cached = matches!(self.active, Some(Active::Slide { anchor: a, dir: d, .. }) if a == anchor.time && d == dir);
         if !cached {
-            let m = self.coefficients.mode(dir);
-            let (r, acc, force) = self.mode_forcing(dir, anchor.time);
-            let seg = SlideSegment::new(m.f, r, anchor.displacement, anchor.velocity);
-            let last = (0.0, Some(seg.initial_motion()));
-            // (`set_options` drops the segment, so this follows the option.)
-            let stats = if self.options.track_statistics {
-                SlideStatistics::new(
-                    &seg,
-                    &acc,
-                    &force,
-                    m.l,
-                    &m.friction_power_per_speed,
-                    self.params.gravity,
-                    dir.sign(),
-                )
-            } else {
-                None
+            let track = self.options.track_statistics;
+            let Some((seg, acc, force, stats)) = self.slide_closed_form(track) else {
+                return Piece::ToEnd;
             };
+            let last = (0.0, Some(seg.initial_motion()));
             self.active = Some(Active::Slide {
                 anchor: anchor.time,
                 dir,
@@ -70,6 +57,7 @@ impl Simulator {
                 force,
                 last,
             });
+            // (`set_options` drops the segment, so this follows the option.)
             self.slide_stats = stats;
         }
         let s_a = t_a - anchor.time;
@@ -128,16 +116,15 @@ impl Simulator {
         } else {
             t_b - anchor.time
         };
-        let closed = if track {
-            self.slide_stats.as_ref()
-        } else {
-            None
-        };
-        let quadrature = (track && closed.is_none()).then(|| {
+        // The closed-form statistics are marked at the piece's start (unless marked since an
+        // earlier piece) and added where the slide ends; quadrature adds each piece.
+        let closed = track && self.slide_stats.is_some();
+        let quadrature = (track && !closed).then(|| {
             let caches = &mut self.state.quadrature_trig;
             slide_integrals(law, seg, acc, force, g, s_a, end, caches)
         });
-        let angles0 = closed.map(|_| angles_at(seg, &self.state.trig, s_a));
+        let unmarked = self.state.statistics_mark == StatisticsMark::Settled;
+        let angles0 = (closed && unmarked).then(|| angles_at(seg, &self.state.trig, s_a));
         let velocity_zero = matches!(zero, Some((_, false)));
         let mo = if end == 0.0 {
             m_a
@@ -148,21 +135,29 @@ impl Simulator {
         } else {
             seg.motion_cached(&mut self.state.trig, s_end)
         };
-        let closed_form = match (closed, angles0) {
-            (Some(st), Some(angles0)) if end > 0.0 => {
-                let angles1 = if velocity_zero {
-                    angles_at(seg, &TrigCache::default(), s_end)
-                } else {
-                    cached_angles(&self.state.trig)
-                };
-                let ends = ((m_a.y, m_a.v), (mo.y, mo.v));
-                Some(st.increments((s_a, s_end), (angles0, angles1), ends.0, ends.1))
-            }
-            _ => None,
+        // At a velocity zero the motion was evaluated without the rotation cache: so are
+        // the angles.
+        let no_cache = TrigCache::default();
+        let cache = if end > 0.0 {
+            &no_cache
+        } else {
+            &self.state.trig
         };
+        let angles1 = (closed && velocity_zero).then(|| angles_at(seg, cache, s_end));
         *last = (s_end, Some(mo));
-        if let Some((e, iy, iy2)) = quadrature.or(closed_form) {
+        if let Some((e, iy, iy2)) = quadrature {
             self.add_statistics(e, iy, iy2);
+        }
+        if let Some(angles0) = angles0 {
+            self.mark_slide(s_a, (m_a.y, m_a.v), angles0);
+        }
+        if let Some(angles1) = angles1 {
+            self.settle_slide_statistics_at(s_end, angles1, (mo.y, mo.v));
+        } else if closed && !self.slide_statistics_deferrable() {
+            // (The angles at the end are those the motion was evaluated with.)
+            let (sn, cs) = self.state.trig.lanes();
+            let angles = (F2::load(&sn), F2::load(&cs));
+            self.settle_slide_statistics_at(s_end, angles, (mo.y, mo.v));
         }
         self.state.bolster_displacement = mo.y;
         self.state.fresh_start = fresh && end == 0.0;
@@ -247,6 +242,13 @@ impl Simulator {
             let fb = force.bounds_from(s_a, window, false);
             let g = self.params.gravity;
             for law in [m.normal_side_frame, m.normal_bolster] {
+                // A normal force bounded away from zero for the whole slide needs no search.
+                if seg
+                    .affine_lower_bound(&law, g, acc, force)
+                    .is_some_and(|b| b > 0.0)
+                {
+                    continue;
+                }
                 let normal_at = |s: f64, mo: &Motion| {
                     let aj = base_acceleration_at(acc, seg, s, mo);
                     let fj = force.jet_at_phase(s, 1.0, 0.0);

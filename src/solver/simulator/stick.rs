@@ -222,10 +222,10 @@ impl Simulator {
                 first.filter(|(z, _)| *z <= h)
             }
         };
-        let end = first.map_or(h, |(s, _)| s);
-        if self.options.track_statistics {
-            self.state.integral_displacement += y * end;
-            self.state.integral_displacement_squared += y * y * end;
+        let unmarked = self.state.statistics_mark == StatisticsMark::Settled;
+        if self.options.track_statistics && unmarked {
+            // Y_b is constant: ∫Y_b and ∫Y_b² are added where the stick ends (or read).
+            self.state.statistics_mark = StatisticsMark::Stick { time: t_a };
         }
         match first {
             None => Piece::ToEnd,

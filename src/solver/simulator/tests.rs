@@ -15,17 +15,19 @@ fn restored_states_continue_bit_identically_everywhere() -> Result<(), ModelErro
     let mut sim = new()?;
     let mut states = Vec::with_capacity(n);
     let mut trace = Vec::with_capacity(n);
-    let bits = |s: &SolverState| {
+    // The friction energy as read (the state holds it at its mark, the closed form since).
+    let bits = |sim: &Simulator| {
+        let s = sim.state();
         (
             s.bolster_displacement.to_bits(),
             s.bolster_velocity.to_bits(),
-            s.friction_energy.to_bits(),
+            sim.statistics().friction_energy.to_bits(),
         )
     };
     for k in 1..=n {
         states.push(*sim.state());
         sim.advance_to(k as f64 * 1e-3, &mut |_| {})?;
-        trace.push(bits(sim.state()));
+        trace.push(bits(&sim));
     }
     for start in (0..n - run).step_by(3) {
         let mut restored = new()?;
@@ -33,11 +35,71 @@ fn restored_states_continue_bit_identically_everywhere() -> Result<(), ModelErro
         for k in start + 1..=start + run {
             restored.advance_to(k as f64 * 1e-3, &mut |_| {})?;
             assert_eq!(
-                bits(restored.state()),
+                bits(&restored),
                 trace[k - 1],
                 "restored at step {start}, differs after step {k}"
             );
         }
     }
+    Ok(())
+}
+
+/// The deferred statistics (a mark, the closed form added where the mode ends) against the
+/// same closed form added at every step, and ∫Y_b, ∫Y_b² against Simpson's rule on a 20 µs
+/// grid of the motion (an independent reference, to its own error).
+#[test]
+fn deferred_statistics_match_per_step_sums_and_simpson() -> Result<(), ModelError> {
+    let new = || {
+        Simulator::new(
+            Parameters::default(),
+            Excitation::default(),
+            SolverOptions::default(),
+            0.0,
+            0.0,
+        )
+    };
+    let (mut deferred, mut stepwise, mut fine) = (new()?, new()?, new()?);
+    let (steps, sub) = (2000, 50);
+    let (mut simpson_y, mut simpson_y2) = (0.0, 0.0);
+    let h = 1e-3 / sub as f64;
+    let mut y0 = fine.state().bolster_displacement;
+    for k in 1..=steps {
+        deferred.advance_to(k as f64 * 1e-3, &mut |_| {})?;
+        stepwise.advance_to(k as f64 * 1e-3, &mut |_| {})?;
+        // The former arithmetic: each step's integrals added at once, marked again.
+        stepwise.settle_statistics();
+        stepwise.arm();
+        for j in (2..=sub).step_by(2) {
+            let t = |i: usize| ((k - 1) * sub + i) as f64 * h;
+            fine.advance_to(t(j - 1), &mut |_| {})?;
+            let y1 = fine.state().bolster_displacement;
+            fine.advance_to(t(j), &mut |_| {})?;
+            let y2 = fine.state().bolster_displacement;
+            simpson_y += h / 3.0 * (y0 + 4.0 * y1 + y2);
+            simpson_y2 += h / 3.0 * (y0 * y0 + 4.0 * y1 * y1 + y2 * y2);
+            y0 = y2;
+        }
+    }
+    let (a, b) = (deferred.statistics(), stepwise.statistics());
+    let pairs = [
+        (a.friction_energy, b.friction_energy),
+        (a.integral_displacement, b.integral_displacement),
+        (
+            a.integral_displacement_squared,
+            b.integral_displacement_squared,
+        ),
+    ];
+    for (x, y) in pairs {
+        assert!((x - y).abs() <= 1e-13 * y.abs(), "{x:e} vs {y:e} per step");
+    }
+    let rel = |x: f64, r: f64| (x - r).abs() / r.abs();
+    assert!(
+        rel(a.integral_displacement, simpson_y) < 1e-10,
+        "{a:?} vs {simpson_y:e}"
+    );
+    assert!(
+        rel(a.integral_displacement_squared, simpson_y2) < 1e-10,
+        "{a:?} vs {simpson_y2:e}"
+    );
     Ok(())
 }

@@ -99,8 +99,17 @@ fn main() {
     };
     // `SOLVER_BENCH_PROFILE=N`: only N exact runs, nothing else (for callgrind instruction
     // counts: `SOLVER_BENCH_PROFILE=1 valgrind --tool=callgrind target/release/deps/solver-*`;
-    // `=stats:N` runs with the statistics, `=fmu:N` with the FMU's default options).
+    // `=stats:N` runs with the statistics, `=fmu:N` with the FMU's default options, `=capi:N`
+    // the built FMU through its C API).
     if let Ok(spec) = std::env::var("SOLVER_BENCH_PROFILE") {
+        // `=capi:N`: N runs of the built FMU through its C API.
+        if let Some(n) = spec.strip_prefix("capi:") {
+            let n: usize = n.parse().unwrap_or(1);
+            if fmu_c_api::profile(STEPS, DT, n) {
+                println!("{n} runs through the C API");
+            }
+            return;
+        }
         let (opts, n) = if let Some(n) = spec.strip_prefix("stats:") {
             (with_stats, n)
         } else if let Some(n) = spec.strip_prefix("fmu:") {

@@ -47,6 +47,24 @@ pub fn medians(steps: usize, h: f64) -> Option<(f64, f64)> {
     Some((out[0], out[1]))
 }
 
+/// `runs` runs reading `bolster_displacement` after each step, nothing else (for callgrind
+/// instruction counts); false when the FMU has not been built.
+pub fn profile(steps: usize, h: f64, runs: usize) -> bool {
+    let path = ffi::target_dir().join("fmu").join("FrictionWedge.fmu");
+    if !path.is_file() {
+        println!("(no {}: build it with scripts/build-fmu)", path.display());
+        return false;
+    }
+    let fmu = ffi::load("FrictionWedge");
+    let Some(one) = fmu.var("bolster_displacement").map(|v| vec![v.vr]) else {
+        return false;
+    };
+    for _ in 0..runs {
+        black_box(run(&fmu, steps, h, &one));
+    }
+    true
+}
+
 /// One run; returns the last values read.
 fn run(fmu: &ffi::Fmu, steps: usize, h: f64, vrs: &[u32]) -> Vec<f64> {
     let f = &fmu.f;

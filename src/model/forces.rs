@@ -96,14 +96,39 @@ pub struct StaticLine {
     mu_bolster: f64,
 }
 
+/// What [`StaticLine`] needs of the parameters' angles: the sines and cosines of the wedge
+/// angle α and the side-frame angle γ, and the wedge displacement ratio Γ (computed once for a
+/// parameter set by a caller that builds many static lines).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WedgeAngles {
+    alpha: (f64, f64),
+    gamma: (f64, f64),
+    ratio: f64,
+}
+
+impl WedgeAngles {
+    /// The angles' functions of `p`.
+    pub fn of(p: &Parameters) -> Self {
+        Self {
+            alpha: p.wedge_angle.sin_cos(),
+            gamma: p.side_frame_angle.sin_cos(),
+            ratio: p.wedge_displacement_ratio(),
+        }
+    }
+}
+
 impl StaticLine {
     /// The statics of the stuck wedge under `load`.
     pub fn new(p: &Parameters, load: &Loading) -> Self {
-        let (sa, ca) = p.wedge_angle.sin_cos();
-        let (sg, cg) = p.side_frame_angle.sin_cos();
+        Self::with_angles(p, &WedgeAngles::of(p), load)
+    }
+
+    /// [`StaticLine::new`] with the angles' functions of `p` computed beforehand.
+    pub fn with_angles(p: &Parameters, angles: &WedgeAngles, load: &Loading) -> Self {
+        let ((sa, ca), (sg, cg)) = (angles.alpha, angles.gamma);
         let q = load.apparent_gravity(p);
         let y = load.bolster_displacement;
-        let yw = p.wedge_displacement_ratio() * y;
+        let yw = angles.ratio * y;
         // half bolster: N_b sin α - F_b cos α = K_b/2 (Y_b + Y_b0) + M_b/2 q - F/2
         let rb = 0.5 * p.bolster_spring_stiffness * (y + p.bolster_spring_offset)
             + 0.5 * p.bolster_mass * q

@@ -10,6 +10,6 @@ mod parameters;
 
 pub use contact::{ClosedForm, Coefficients, FrictionPattern, ModeCoefficients, SlidingDirection};
 pub use error::ModelError;
-pub use forces::{ContactForces, Loading, StaticLine};
+pub use forces::{ContactForces, Loading, StaticLine, WedgeAngles};
 pub use harmonic_balance::{isolation_rate_db, HarmonicBalance};
 pub use parameters::{Parameters, MIN_ABS_TAN_SIDE_FRAME_ANGLE};

@@ -17,7 +17,7 @@ mod tests;
 mod trig_cache;
 
 pub(crate) use direct_form::DirectForm;
-pub(crate) use statistics::{angles_at, SlideStatistics};
+pub(crate) use statistics::{angles_at, motion_with_angles, SlideStatistics};
 pub use trig_cache::TrigCache;
 
 /// One sliding segment starting at local time 0 with state (y0, v0).

@@ -200,10 +200,20 @@ impl SlideStatistics {
 pub(crate) fn angles_at(seg: &SlideSegment, cache: &TrigCache, s: f64) -> (F2, F2) {
     if cache.holds(s) {
         cached_angles(cache)
+    } else if s == 0.0 {
+        // The doubles sin_cos gives at +0 and -0 (a slide's start).
+        (F2::splat(s), F2::splat(1.0))
     } else {
         let ((s1, c1), (s2, c2)) = seg.angles(s);
         (F2::new(s1, s2), F2::new(c1, c2))
     }
+}
+
+/// [`SlideSegment::motion`] at `s` and the lanes of the angles it was evaluated with.
+pub(crate) fn motion_with_angles(seg: &SlideSegment, s: f64) -> (Motion, (F2, F2)) {
+    let (t1, t2) = seg.angles(s);
+    let angles = (F2::new(t1.0, t2.0), F2::new(t1.1, t2.1));
+    (seg.motion_trig(s, t1, t2), angles)
 }
 
 /// The lanes of a [`TrigCache`] as they are now.

@@ -99,6 +99,7 @@ impl Simulator {
     }
 
     pub(super) fn stuck_forces(&self, y: f64, t: f64) -> ContactForces {
-        StaticLine::new(&self.params, &self.loading(y, t)).stuck_forces()
+        StaticLine::with_angles(&self.params, &self.wedge_angles, &self.loading(y, t))
+            .stuck_forces()
     }
 }

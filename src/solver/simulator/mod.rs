@@ -3,7 +3,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::events::{first_zero, sign_after, GuardJet};
-use super::exact::{angles_at, DirectForm, Motion, SlideSegment, SlideStatistics, TrigCache};
+use super::exact::{
+    angles_at, motion_with_angles, DirectForm, Motion, SlideSegment, SlideStatistics, TrigCache,
+};
 use super::pair::F2;
 use super::trig::sin_cos;
 use super::{
@@ -13,7 +15,7 @@ use super::{
 use crate::model::limits;
 use crate::model::{
     isolation_rate_db, Coefficients, ContactForces, Loading, ModeCoefficients, ModelError,
-    Parameters, SlidingDirection, StaticLine,
+    Parameters, SlidingDirection, StaticLine, WedgeAngles,
 };
 
 mod advance;
@@ -118,6 +120,8 @@ pub struct Simulator {
     slide_stats: Option<SlideStatistics>,
     /// X_w / Y_b = tan γ · Γ (a parameter's function: computed once).
     horizontal_ratio: f64,
+    /// The angles' functions the statics of a stick need (computed once).
+    wedge_angles: WedgeAngles,
     /// The isolation rates of the last completed period count and its integrals (they change
     /// only at period boundaries).
     isolation_memo: std::cell::Cell<Option<IsolationMemo>>,
@@ -170,6 +174,7 @@ impl Simulator {
             grid: Grid::OFF,
             slide_stats: None,
             horizontal_ratio: params.side_frame_angle.tan() * params.wedge_displacement_ratio(),
+            wedge_angles: WedgeAngles::of(&params),
             isolation_memo: std::cell::Cell::new(None),
         };
         sim.decide_initial_mode();
@@ -271,9 +276,12 @@ impl Simulator {
             return Err(ModelError::other(
                 "state",
                 "the statistics mark does not fit the mode (a slide's needs the closed form of \
-                 its statistics)"
-                    .to_string(),
+                 its statistics)",
             ));
+        }
+        if self.options.method != Method::Exact {
+            // The paper's RK4 adds its own steps' integrals.
+            self.settle_statistics();
         }
         Ok(())
     }

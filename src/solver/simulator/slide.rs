@@ -126,24 +126,21 @@ impl Simulator {
         let unmarked = self.state.statistics_mark == StatisticsMark::Settled;
         let angles0 = (closed && unmarked).then(|| angles_at(seg, &self.state.trig, s_a));
         let velocity_zero = matches!(zero, Some((_, false)));
+        let mut event_angles = None;
         let mo = if end == 0.0 {
             m_a
         } else if velocity_zero {
             // A velocity zero: the mode switches and the rotation cache is reset, so the
-            // event point is evaluated without it (the same doubles).
-            seg.motion(s_end)
+            // event point is evaluated without it (the same doubles), its angles kept for the
+            // statistics.
+            let (mo, angles) = motion_with_angles(seg, s_end);
+            event_angles = Some(angles);
+            mo
         } else {
             seg.motion_cached(&mut self.state.trig, s_end)
         };
-        // At a velocity zero the motion was evaluated without the rotation cache: so are
-        // the angles.
-        let no_cache = TrigCache::default();
-        let cache = if end > 0.0 {
-            &no_cache
-        } else {
-            &self.state.trig
-        };
-        let angles1 = (closed && velocity_zero).then(|| angles_at(seg, cache, s_end));
+        let angles1 = (closed && velocity_zero)
+            .then(|| event_angles.unwrap_or_else(|| angles_at(seg, &self.state.trig, s_end)));
         *last = (s_end, Some(mo));
         if let Some((e, iy, iy2)) = quadrature {
             self.add_statistics(e, iy, iy2);
@@ -238,17 +235,19 @@ impl Simulator {
         let mut zero = first_zero(vel, window, jmax, smax).map(|s| (s, false));
         if self.options.stop_at_contact_loss {
             let m = self.coefficients.mode(dir);
+            let g = self.params.gravity;
+            // A normal force bounded away from zero for the whole slide needs no search.
+            let laws = [m.normal_side_frame, m.normal_bolster];
+            let searched = laws.map(|law| {
+                !seg.affine_lower_bound(&law, g, acc, force)
+                    .is_some_and(|b| b > 0.0)
+            });
+            if searched == [false; 2] {
+                return zero;
+            }
             let ab = acc.bounds_from(s_a, window, false);
             let fb = force.bounds_from(s_a, window, false);
-            let g = self.params.gravity;
-            for law in [m.normal_side_frame, m.normal_bolster] {
-                // A normal force bounded away from zero for the whole slide needs no search.
-                if seg
-                    .affine_lower_bound(&law, g, acc, force)
-                    .is_some_and(|b| b > 0.0)
-                {
-                    continue;
-                }
+            for (law, _) in laws.into_iter().zip(searched).filter(|(_, s)| *s) {
                 let normal_at = |s: f64, mo: &Motion| {
                     let aj = base_acceleration_at(acc, seg, s, mo);
                     let fj = force.jet_at_phase(s, 1.0, 0.0);

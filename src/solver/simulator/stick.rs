@@ -102,9 +102,13 @@ impl Simulator {
                     side_frame_acceleration: acc,
                     bolster_external_force: force,
                 };
-                let base = StaticLine::new(&self.params, &load(0.0, 0.0)).coulomb_inequalities();
-                let d_acc = StaticLine::new(&self.params, &load(1.0, 0.0)).coulomb_inequalities();
-                let d_force = StaticLine::new(&self.params, &load(0.0, 1.0)).coulomb_inequalities();
+                let inequalities = |acc: f64, force: f64| {
+                    StaticLine::with_angles(&self.params, &self.wedge_angles, &load(acc, force))
+                        .coulomb_inequalities()
+                };
+                let base = inequalities(0.0, 0.0);
+                let d_acc = inequalities(1.0, 0.0);
+                let d_force = inequalities(0.0, 1.0);
                 let acc = self.base_acceleration(t);
                 let force = self.external_force(t);
                 // a_k(s) as a signal: k0 + kA Ÿ_s(s) + kF F(s); dividing by b gives the bound.
@@ -186,7 +190,7 @@ impl Simulator {
                         side_frame_acceleration: acc.jet_at_phase(s_a, cos, sin)[0],
                         bolster_external_force: force.value(s_a),
                     };
-                    if StaticLine::new(&self.params, &load)
+                    if StaticLine::with_angles(&self.params, &self.wedge_angles, &load)
                         .stuck_forces()
                         .contact_lost()
                     {

@@ -103,3 +103,29 @@ fn deferred_statistics_match_per_step_sums_and_simpson() -> Result<(), ModelErro
     );
     Ok(())
 }
+
+/// A restored state's statistics mark must fit its mode; a rejected state changes nothing.
+#[test]
+fn a_statistics_mark_that_does_not_fit_the_mode_is_refused() -> Result<(), ModelError> {
+    let mut sim = Simulator::new(
+        Parameters::default(),
+        Excitation::default(),
+        SolverOptions::default(),
+        0.0,
+        0.0,
+    )?;
+    sim.advance_to(0.0105, &mut |_| {})?;
+    let before = *sim.state();
+    assert!(matches!(before.mode, Mode::Slide(_)), "{:?}", before.mode);
+    assert!(matches!(
+        before.statistics_mark,
+        StatisticsMark::Slide { .. }
+    ));
+    let mut misfit = before;
+    misfit.statistics_mark = StatisticsMark::Stick { time: 0.01 };
+    assert!(sim.set_state(misfit).is_err());
+    assert_eq!(*sim.state(), before);
+    sim.set_state(before)?;
+    assert_eq!(*sim.state(), before);
+    Ok(())
+}

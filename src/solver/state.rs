@@ -176,11 +176,13 @@ pub enum StatisticsMark {
 }
 
 impl StatisticsMark {
-    /// Its continuous values (0 for those it lacks), for the state's bound.
-    fn values(&self) -> [f64; 3] {
-        match *self {
-            StatisticsMark::Settled => [0.0; 3],
-            StatisticsMark::Stick { time } => [time, 0.0, 0.0],
+    /// True when its values are within ±[`limits::MAX_STATE`] and its sines and cosines
+    /// within ±1 (checked for a restored state; the simulator marks bounded states only).
+    pub fn is_bounded(&self) -> bool {
+        let within = |x: &f64, bound: f64| x.abs() <= bound;
+        match self {
+            StatisticsMark::Settled => true,
+            StatisticsMark::Stick { time } => within(time, limits::MAX_STATE),
             StatisticsMark::Slide {
                 s,
                 displacement,
@@ -188,9 +190,10 @@ impl StatisticsMark {
                 sin,
                 cos,
             } => {
-                // The lanes are sines and cosines: |x| ≤ 1 (NaN fails).
-                let unit = sin.iter().chain(&cos).all(|x| x.abs() <= 1.0);
-                [s, displacement, if unit { velocity } else { f64::NAN }]
+                [s, displacement, velocity]
+                    .iter()
+                    .all(|x| within(x, limits::MAX_STATE))
+                    && sin.iter().chain(cos).all(|x| within(x, 1.0))
             }
         }
     }
@@ -215,9 +218,11 @@ pub struct SolverState {
     pub stick_count: u64,
     /// Mode switches since the start.
     pub event_count: u64,
-    /// Energy dissipated by friction on all faces of the suspension since the start [J].
+    /// Energy dissipated by friction on all faces of the suspension since the start [J]. This
+    /// and the next two hold their values at `statistics_mark`; `Simulator::statistics` adds
+    /// the closed form since.
     pub friction_energy: f64,
-    /// ∫ Y_b dt since the start [m s] (these three at `statistics_mark`).
+    /// ∫ Y_b dt since the start [m s].
     pub integral_displacement: f64,
     /// ∫ Y_b² dt since the start [m² s].
     pub integral_displacement_squared: f64,
@@ -253,7 +258,6 @@ impl SolverState {
         // The span from the inputs' reference time, scaled so that its bound is MAX_STATE too.
         let span =
             (self.time - self.inputs.reference_time) * (limits::MAX_STATE / limits::MAX_INPUT_SPAN);
-        let mark = self.statistics_mark.values();
         let values = [
             span,
             self.time,
@@ -265,9 +269,6 @@ impl SolverState {
             self.period_integral_displacement,
             self.period_integral_displacement_squared,
             self.inputs.reference_time,
-            mark[0],
-            mark[1],
-            mark[2],
         ];
         // NaN fails the comparison; one pass without branches.
         if values
@@ -282,8 +283,8 @@ impl SolverState {
 
     #[cold]
     #[inline(never)]
-    fn unbounded(&self, values: &[f64; 13]) -> ModelError {
-        const NAMES: [&str; 13] = [
+    fn unbounded(&self, values: &[f64; 10]) -> ModelError {
+        const NAMES: [&str; 10] = [
             "",
             "time",
             "bolster_displacement",
@@ -294,9 +295,6 @@ impl SolverState {
             "period_integral_displacement",
             "period_integral_displacement_squared",
             "inputs.reference_time",
-            "statistics_mark",
-            "statistics_mark",
-            "statistics_mark",
         ];
         let culprit = NAMES
             .iter()

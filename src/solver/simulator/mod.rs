@@ -275,8 +275,8 @@ impl Simulator {
             self.signals_memo.set(None);
             return Err(ModelError::other(
                 "state",
-                "the statistics mark does not fit the mode (a slide's needs the closed form of \
-                 its statistics)",
+                "the statistics mark is not finite or does not fit the mode (a slide's needs \
+                 the closed form of its statistics)",
             ));
         }
         if self.options.method != Method::Exact {

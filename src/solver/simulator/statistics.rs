@@ -90,6 +90,7 @@ impl Simulator {
 
     /// The current slide's closed form from its anchor: segment, base acceleration, external
     /// force and, `with_statistics`, the statistics' closed form (None where it does not apply).
+    #[inline(always)]
     pub(super) fn slide_closed_form(
         &self,
         with_statistics: bool,
@@ -174,9 +175,13 @@ impl Simulator {
         self.state.integral_displacement_squared += int_y2;
     }
 
-    /// True when the mark can be continued: settled, a stick's while stuck, a slide's while
-    /// sliding with the statistics' closed form, deferrable (checked for a restored state).
+    /// True when the mark can be continued: bounded, and settled, a stick's while stuck or a
+    /// slide's while sliding with the statistics' closed form, deferrable (checked for a
+    /// restored state).
     pub(super) fn statistics_mark_fits(&self) -> bool {
+        if !self.state.statistics_mark.is_bounded() {
+            return false;
+        }
         match self.state.statistics_mark {
             StatisticsMark::Settled => true,
             StatisticsMark::Stick { .. } => self.state.mode == Mode::Stick,

@@ -104,7 +104,8 @@ fn deferred_statistics_match_per_step_sums_and_simpson() -> Result<(), ModelErro
     Ok(())
 }
 
-/// A restored state's statistics mark must fit its mode; a rejected state changes nothing.
+/// A restored state's statistics mark must be bounded and fit its mode; a rejected state
+/// changes nothing.
 #[test]
 fn a_statistics_mark_that_does_not_fit_the_mode_is_refused() -> Result<(), ModelError> {
     let mut sim = Simulator::new(
@@ -124,6 +125,12 @@ fn a_statistics_mark_that_does_not_fit_the_mode_is_refused() -> Result<(), Model
     let mut misfit = before;
     misfit.statistics_mark = StatisticsMark::Stick { time: 0.01 };
     assert!(sim.set_state(misfit).is_err());
+    assert_eq!(*sim.state(), before);
+    let mut unbounded = before;
+    if let StatisticsMark::Slide { ref mut sin, .. } = unbounded.statistics_mark {
+        sin[0] = f64::NAN;
+    }
+    assert!(sim.set_state(unbounded).is_err());
     assert_eq!(*sim.state(), before);
     sim.set_state(before)?;
     assert_eq!(*sim.state(), before);

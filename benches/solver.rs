@@ -100,12 +100,16 @@ fn main() {
     // `SOLVER_BENCH_PROFILE=N`: only N exact runs, nothing else (for callgrind instruction
     // counts: `SOLVER_BENCH_PROFILE=1 valgrind --tool=callgrind target/release/deps/solver-*`;
     // `=stats:N` runs with the statistics, `=fmu:N` with the FMU's default options, `=capi:N`
-    // the built FMU through its C API).
+    // the built FMU through its C API, `=capi-all:N` the same reading every Real output).
     if let Ok(spec) = std::env::var("SOLVER_BENCH_PROFILE") {
-        // `=capi:N`: N runs of the built FMU through its C API.
-        if let Some(n) = spec.strip_prefix("capi:") {
+        // `=capi:N`: N runs of the built FMU through its C API (`=capi-all:N` reading every
+        // Real output after each step).
+        let capi = [("capi:", false), ("capi-all:", true)]
+            .into_iter()
+            .find_map(|(prefix, every)| spec.strip_prefix(prefix).map(|n| (n, every)));
+        if let Some((n, every)) = capi {
             let n: usize = n.parse().unwrap_or(1);
-            if fmu_c_api::profile(STEPS, DT, n) {
+            if fmu_c_api::profile(STEPS, DT, n, every) {
                 println!("{n} runs through the C API");
             }
             return;

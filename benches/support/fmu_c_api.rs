@@ -47,20 +47,26 @@ pub fn medians(steps: usize, h: f64) -> Option<(f64, f64)> {
     Some((out[0], out[1]))
 }
 
-/// `runs` runs reading `bolster_displacement` after each step, nothing else (for callgrind
-/// instruction counts); false when the FMU has not been built.
-pub fn profile(steps: usize, h: f64, runs: usize) -> bool {
+/// `runs` runs reading `bolster_displacement` (`every`: every Real output) after each step,
+/// nothing else (for callgrind instruction counts); false when the FMU has not been built.
+pub fn profile(steps: usize, h: f64, runs: usize, every: bool) -> bool {
     let path = ffi::target_dir().join("fmu").join("FrictionWedge.fmu");
     if !path.is_file() {
         println!("(no {}: build it with scripts/build-fmu)", path.display());
         return false;
     }
     let fmu = ffi::load("FrictionWedge");
-    let Some(one) = fmu.var("bolster_displacement").map(|v| vec![v.vr]) else {
-        return false;
+    let vrs: Vec<u32> = if every {
+        let outputs = fmu.select(ffi::Caus::Output, ffi::Ty::Real);
+        outputs.iter().map(|v| v.vr).collect()
+    } else {
+        let Some(one) = fmu.var("bolster_displacement") else {
+            return false;
+        };
+        vec![one.vr]
     };
     for _ in 0..runs {
-        black_box(run(&fmu, steps, h, &one));
+        black_box(run(&fmu, steps, h, &vrs));
     }
     true
 }

@@ -65,8 +65,19 @@ impl ContactForces {
     /// Vertical force of the whole suspension (two wedges, whole bolster) on the side frame,
     /// positive downwards [N]: springs plus the column contact of both wedges.
     pub fn force_on_side_frame(&self, p: &Parameters, bolster_displacement: f64) -> f64 {
-        let (sg, cg) = p.side_frame_angle.sin_cos();
-        let yw = p.wedge_displacement_ratio() * bolster_displacement;
+        self.force_on_side_frame_with(p, &WedgeAngles::of(p), bolster_displacement)
+    }
+
+    /// [`ContactForces::force_on_side_frame`] with the angles' functions of `p` computed
+    /// beforehand.
+    pub fn force_on_side_frame_with(
+        &self,
+        p: &Parameters,
+        angles: &WedgeAngles,
+        bolster_displacement: f64,
+    ) -> f64 {
+        let (sg, cg) = angles.gamma;
+        let yw = angles.ratio * bolster_displacement;
         let wedge_spring = -p.wedge_spring_stiffness * (yw + p.wedge_spring_offset);
         let bolster_spring =
             -0.5 * p.bolster_spring_stiffness * (bolster_displacement + p.bolster_spring_offset);
@@ -114,6 +125,11 @@ impl WedgeAngles {
             gamma: p.side_frame_angle.sin_cos(),
             ratio: p.wedge_displacement_ratio(),
         }
+    }
+
+    /// Γ = Y_w / Y_b ([`Parameters::wedge_displacement_ratio`]).
+    pub fn displacement_ratio(&self) -> f64 {
+        self.ratio
     }
 }
 

@@ -120,7 +120,7 @@ pub struct Simulator {
     slide_stats: Option<SlideStatistics>,
     /// X_w / Y_b = tan γ · Γ (a parameter's function: computed once).
     horizontal_ratio: f64,
-    /// The angles' functions the statics of a stick need (computed once).
+    /// The angles' functions the statics of a stick and the outputs need (computed once).
     wedge_angles: WedgeAngles,
     /// The isolation rates of the last completed period count and its integrals (they change
     /// only at period boundaries).

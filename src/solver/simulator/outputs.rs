@@ -134,7 +134,7 @@ impl Simulator {
                 ]
             }
         };
-        let gam = p.wedge_displacement_ratio();
+        let gam = self.wedge_angles.displacement_ratio();
         let (iso, iso_offset) = self.isolation_rates();
         let horizontal = self.horizontal_ratio;
         Outputs {
@@ -145,7 +145,7 @@ impl Simulator {
             wedge_vertical_displacement: gam * y,
             wedge_horizontal_displacement: horizontal * y,
             forces,
-            force_on_side_frame: forces.force_on_side_frame(p, y),
+            force_on_side_frame: forces.force_on_side_frame_with(p, &self.wedge_angles, y),
             friction_energy: self.statistics().friction_energy,
             sticking: s.mode == Mode::Stick,
             stick_count: s.stick_count,

@@ -7,7 +7,7 @@
 use fmi_core::{DiscreteUpdate, Interface, Log, LogCategory, ModelExchange};
 
 use super::{describe, vr, ContactLossAction, FrictionWedge};
-use crate::solver::{Simulator, SolverState, ME_STATES};
+use crate::solver::{Simulator, Statistics, ME_STATES};
 
 impl FrictionWedge {
     /// The initialized simulator, or the message refusing the call.
@@ -36,14 +36,14 @@ impl FrictionWedge {
         }
     }
 
-    /// A quantity of the solver state (of the settings' start before initialization).
-    pub(super) fn state_value(
+    /// A tracked integral now (at the settings' start before initialization).
+    pub(super) fn statistic_value(
         &self,
-        value: impl FnOnce(&SolverState) -> f64,
+        value: impl FnOnce(&Statistics) -> f64,
     ) -> Result<f64, String> {
         match self.settled() {
-            Some(sim) => Ok(value(sim.state())),
-            None => Ok(value(self.simulator()?.state())),
+            Some(sim) => Ok(value(&sim.statistics())),
+            None => Ok(value(&self.simulator()?.statistics())),
         }
     }
 

@@ -213,10 +213,10 @@ fmi_core::variables! {
     // the five (Y_b, dY_b/dt, friction energy and these two), at the current state.
     displacement_integral: Float64 = 160, Local unit("m.s")
         about("Integral of Y_b over time since the start (the isolation rate's mean)")
-        => get(|m| m.state_value(|s| s.integral_displacement));
+        => get(|m| m.statistic_value(|s| s.integral_displacement));
     displacement_squared_integral: Float64 = 161, Local unit("m2.s")
         about("Integral of Y_b^2 over time since the start (the isolation rate's RMS)")
-        => get(|m| m.state_value(|s| s.integral_displacement_squared));
+        => get(|m| m.statistic_value(|s| s.integral_displacement_squared));
     der_bolster_displacement: Float64 = 170, Local unit("m/s") derivative(100)
         about("Time derivative of bolster_displacement (0 while stuck)")
         => get(|m| m.derivative_value(0));

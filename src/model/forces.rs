@@ -65,8 +65,19 @@ impl ContactForces {
     /// Vertical force of the whole suspension (two wedges, whole bolster) on the side frame,
     /// positive downwards [N]: springs plus the column contact of both wedges.
     pub fn force_on_side_frame(&self, p: &Parameters, bolster_displacement: f64) -> f64 {
-        let (sg, cg) = p.side_frame_angle.sin_cos();
-        let yw = p.wedge_displacement_ratio() * bolster_displacement;
+        self.force_on_side_frame_with(p, &WedgeAngles::of(p), bolster_displacement)
+    }
+
+    /// [`ContactForces::force_on_side_frame`] with the angles' functions of `p` computed
+    /// beforehand.
+    pub fn force_on_side_frame_with(
+        &self,
+        p: &Parameters,
+        angles: &WedgeAngles,
+        bolster_displacement: f64,
+    ) -> f64 {
+        let (sg, cg) = angles.gamma;
+        let yw = angles.ratio * bolster_displacement;
         let wedge_spring = -p.wedge_spring_stiffness * (yw + p.wedge_spring_offset);
         let bolster_spring =
             -0.5 * p.bolster_spring_stiffness * (bolster_displacement + p.bolster_spring_offset);
@@ -96,14 +107,44 @@ pub struct StaticLine {
     mu_bolster: f64,
 }
 
+/// What [`StaticLine`] needs of the parameters' angles: the sines and cosines of the wedge
+/// angle α and the side-frame angle γ, and the wedge displacement ratio Γ (computed once for a
+/// parameter set by a caller that builds many static lines).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WedgeAngles {
+    alpha: (f64, f64),
+    gamma: (f64, f64),
+    ratio: f64,
+}
+
+impl WedgeAngles {
+    /// The angles' functions of `p`.
+    pub fn of(p: &Parameters) -> Self {
+        Self {
+            alpha: p.wedge_angle.sin_cos(),
+            gamma: p.side_frame_angle.sin_cos(),
+            ratio: p.wedge_displacement_ratio(),
+        }
+    }
+
+    /// Γ = Y_w / Y_b ([`Parameters::wedge_displacement_ratio`]).
+    pub fn displacement_ratio(&self) -> f64 {
+        self.ratio
+    }
+}
+
 impl StaticLine {
     /// The statics of the stuck wedge under `load`.
     pub fn new(p: &Parameters, load: &Loading) -> Self {
-        let (sa, ca) = p.wedge_angle.sin_cos();
-        let (sg, cg) = p.side_frame_angle.sin_cos();
+        Self::with_angles(p, &WedgeAngles::of(p), load)
+    }
+
+    /// [`StaticLine::new`] with the angles' functions of `p` computed beforehand.
+    pub fn with_angles(p: &Parameters, angles: &WedgeAngles, load: &Loading) -> Self {
+        let ((sa, ca), (sg, cg)) = (angles.alpha, angles.gamma);
         let q = load.apparent_gravity(p);
         let y = load.bolster_displacement;
-        let yw = p.wedge_displacement_ratio() * y;
+        let yw = angles.ratio * y;
         // half bolster: N_b sin α - F_b cos α = K_b/2 (Y_b + Y_b0) + M_b/2 q - F/2
         let rb = 0.5 * p.bolster_spring_stiffness * (y + p.bolster_spring_offset)
             + 0.5 * p.bolster_mass * q

@@ -15,10 +15,12 @@ pub use exact::{Motion, SlideSegment, TrigCache};
 pub use mode::{Method, Mode, StickRule};
 pub use signal::{Jet, Signal};
 pub use simulator::{
-    Advance, Event, EventKind, MeUpdate, Outputs, Simulator, SolverOptions,
+    Advance, Event, EventKind, MeUpdate, Outputs, Simulator, SolverOptions, Statistics,
     ME_EVENT_TIME_TOLERANCE, ME_INDICATORS, ME_STATES,
 };
-pub use state::{Anchor, Excitation, ExcitationSource, Horizon, InputTrajectory, SolverState};
+pub use state::{
+    Anchor, Excitation, ExcitationSource, Horizon, InputTrajectory, SolverState, StatisticsMark,
+};
 
 /// A reproducible uniform generator on [0, 1) for the unit tests (xorshift64).
 #[cfg(test)]

@@ -145,6 +145,60 @@ impl Horizon {
     }
 }
 
+/// Where the tracked statistics were last brought up to date (numerics.md §7). The state's
+/// integrals (`friction_energy`, `integral_displacement`, `integral_displacement_squared`)
+/// hold their values at this point; from there to the state's time they are the current
+/// mode's closed form, added in one evaluation when the mode ends, at an excitation-period
+/// boundary, when the inputs change, and computed (not stored) when read
+/// (`Simulator::statistics`). Part of the state, so a restored state adds the same doubles.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub enum StatisticsMark {
+    /// The integrals are up to date.
+    #[default]
+    Settled,
+    /// Stuck since `time` (Y_b constant since then).
+    Stick {
+        /// Absolute time [s].
+        time: f64,
+    },
+    /// Sliding in the closed form of the statistics since local time `s` of the mode.
+    Slide {
+        /// Local time [s].
+        s: f64,
+        /// Y_b there [m].
+        displacement: f64,
+        /// Ẏ_b there [m/s].
+        velocity: f64,
+        /// The lanes `[sin θ1, sin θ2]`, `[cos θ1, cos θ2]` of the segment's angles there.
+        sin: [f64; 2],
+        cos: [f64; 2],
+    },
+}
+
+impl StatisticsMark {
+    /// True when its values are within ±[`limits::MAX_STATE`] and its sines and cosines
+    /// within ±1 (checked for a restored state; the simulator marks bounded states only).
+    pub fn is_bounded(&self) -> bool {
+        let within = |x: &f64, bound: f64| x.abs() <= bound;
+        match self {
+            StatisticsMark::Settled => true,
+            StatisticsMark::Stick { time } => within(time, limits::MAX_STATE),
+            StatisticsMark::Slide {
+                s,
+                displacement,
+                velocity,
+                sin,
+                cos,
+            } => {
+                [s, displacement, velocity]
+                    .iter()
+                    .all(|x| within(x, limits::MAX_STATE))
+                    && sin.iter().chain(cos).all(|x| within(x, 1.0))
+            }
+        }
+    }
+}
+
 /// Everything that evolves in time.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct SolverState {
@@ -164,7 +218,9 @@ pub struct SolverState {
     pub stick_count: u64,
     /// Mode switches since the start.
     pub event_count: u64,
-    /// Energy dissipated by friction on all faces of the suspension since the start [J].
+    /// Energy dissipated by friction on all faces of the suspension since the start [J]. This
+    /// and the next two hold their values at `statistics_mark`; `Simulator::statistics` adds
+    /// the closed form since.
     pub friction_energy: f64,
     /// ∫ Y_b dt since the start [m s].
     pub integral_displacement: f64,
@@ -176,6 +232,8 @@ pub struct SolverState {
     pub period_integral_displacement: f64,
     /// ∫ Y_b² dt at the end of the last completed period [m² s].
     pub period_integral_displacement_squared: f64,
+    /// Where the three integrals above were last brought up to date.
+    pub statistics_mark: StatisticsMark,
     /// Host inputs over the current step.
     pub inputs: InputTrajectory,
     /// Root of the current mode's closed form.
@@ -280,6 +338,7 @@ impl SolverState {
             completed_periods: 0,
             period_integral_displacement: 0.0,
             period_integral_displacement_squared: 0.0,
+            statistics_mark: StatisticsMark::Settled,
             inputs: InputTrajectory::default(),
             anchor: Anchor {
                 time: 0.0,

@@ -42,18 +42,18 @@ pub struct MeUpdate {
 impl Simulator {
     /// The continuous states.
     pub fn me_states(&self) -> [f64; ME_STATES] {
-        let s = &self.state;
+        let (s, i) = (&self.state, self.statistics());
         [
             s.bolster_displacement,
             s.bolster_velocity,
-            s.friction_energy,
-            s.integral_displacement,
-            s.integral_displacement_squared,
+            i.friction_energy,
+            i.integral_displacement,
+            i.integral_displacement_squared,
         ]
     }
 
-    /// Sets the time and the continuous states as the host has them; the discrete state (mode,
-    /// counts) stays. Refused, with nothing changed, when the result is not bounded.
+    /// Sets the time and the continuous states as the host has them (the statistics settled at
+    /// the host's values); the discrete state (mode, counts) stays. Refused, with nothing changed, when the result is not bounded.
     pub fn me_set(&mut self, time: f64, x: &[f64; ME_STATES]) -> Result<(), ModelError> {
         let mut next = self.state;
         next.time = time;
@@ -64,6 +64,8 @@ impl Simulator {
             next.integral_displacement,
             next.integral_displacement_squared,
         ] = *x;
+        // The host's values are the integrals now: nothing of a closed form is pending.
+        next.statistics_mark = StatisticsMark::Settled;
         next.check_bounded()?;
         self.state = next;
         Ok(())

@@ -4,17 +4,18 @@ use serde::{Deserialize, Serialize};
 
 use super::events::{first_zero, sign_after, GuardJet};
 use super::exact::{
-    angles_at, cached_angles, DirectForm, Motion, SlideSegment, SlideStatistics, TrigCache,
+    angles_at, motion_with_angles, DirectForm, Motion, SlideSegment, SlideStatistics, TrigCache,
 };
+use super::pair::F2;
 use super::trig::sin_cos;
 use super::{
     Excitation, ExcitationSource, Horizon, InputTrajectory, Method, Mode, Signal, SolverState,
-    StickRule,
+    StatisticsMark, StickRule,
 };
 use crate::model::limits;
 use crate::model::{
     isolation_rate_db, Coefficients, ContactForces, Loading, ModeCoefficients, ModelError,
-    Parameters, SlidingDirection, StaticLine,
+    Parameters, SlidingDirection, StaticLine, WedgeAngles,
 };
 
 mod advance;
@@ -25,6 +26,7 @@ mod outputs;
 mod quadrature;
 mod rk4;
 mod slide;
+mod statistics;
 mod stick;
 #[cfg(test)]
 mod tests;
@@ -36,6 +38,7 @@ pub use outputs::Outputs;
 use outputs::*;
 use quadrature::*;
 use slide::*;
+pub use statistics::Statistics;
 use stick::*;
 
 /// Choices of the numerical method and the stick rule.
@@ -119,6 +122,8 @@ pub struct Simulator {
     slide_stats: Option<SlideStatistics>,
     /// X_w / Y_b = tan γ · Γ (a parameter's function: computed once).
     horizontal_ratio: f64,
+    /// The angles' functions the statics of a stick and the outputs need (computed once).
+    wedge_angles: WedgeAngles,
     /// The isolation rates of the last completed period count and its integrals (they change
     /// only at period boundaries).
     isolation_memo: std::cell::Cell<Option<IsolationMemo>>,
@@ -171,6 +176,7 @@ impl Simulator {
             grid: Grid::OFF,
             slide_stats: None,
             horizontal_ratio: params.side_frame_angle.tan() * params.wedge_displacement_ratio(),
+            wedge_angles: WedgeAngles::of(&params),
             isolation_memo: std::cell::Cell::new(None),
         };
         sim.decide_initial_mode();
@@ -242,6 +248,8 @@ impl Simulator {
             return;
         }
         self.disarm();
+        // The statistics so far, by the closed form of the mode they were marked in.
+        self.settle_statistics();
         if options != self.options {
             // Guards and certified horizons depend on the options.
             self.active = None;
@@ -260,9 +268,23 @@ impl Simulator {
     pub fn set_state(&mut self, state: SolverState) -> Result<(), ModelError> {
         state.check_bounded()?;
         self.disarm();
-        self.state = state;
+        let previous = std::mem::replace(&mut self.state, state);
         self.active = None;
+        self.slide_stats = None;
         self.signals_memo.set(None);
+        if !self.statistics_mark_fits() {
+            self.state = previous;
+            self.signals_memo.set(None);
+            return Err(ModelError::other(
+                "state",
+                "the statistics mark is not finite or does not fit the mode (a slide's needs \
+                 the closed form of its statistics)",
+            ));
+        }
+        if self.options.method != Method::Exact {
+            // The paper's RK4 adds its own steps' integrals.
+            self.settle_statistics();
+        }
         Ok(())
     }
 
@@ -276,6 +298,8 @@ impl Simulator {
             return;
         }
         self.disarm();
+        // The statistics up to now, by the closed form of the old inputs.
+        self.settle_statistics();
         self.state.inputs = inputs;
         self.signals_memo.set(None);
         self.reanchor();

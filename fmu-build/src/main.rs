@@ -2,10 +2,13 @@
 //! CarBody and TrackIrregularity (its vehicle-level companions): `modelDescription.xml`
 //! (generated from each Rust variable table, also written to `modelDescription/`; the
 //! variable tables of README.md are regenerated too),
-//! `binaries/linux64/<id>.so`, `documentation/index.html`, and `binaries/win64/<id>.dll` when
-//! the Windows target is installed.
+//! `documentation/index.html` and the binaries `binaries/linux64/<id>.so` (the host),
+//! `binaries/win64/<id>.dll` (x86_64-pc-windows-gnu, MinGW-w64) and
+//! `binaries/aarch64-linux/<id>.so` (aarch64-unknown-linux-gnu). Each platform is built once for
+//! all the FMUs (one cargo invocation); a cross platform whose Rust target or linker is missing
+//! is left out with a line saying why.
 //!
-//! `cargo run --release -p fmu-build [-- --skip-windows] [--only <id>]`
+//! `cargo run --release -p fmu-build [-- --host-only] [--skip-windows] [--skip-aarch64] [--only <id>]`
 
 use std::fs;
 use std::io::Write;
@@ -57,65 +60,116 @@ fn target_dir() -> PathBuf {
         .unwrap_or_else(|| root().join("target"))
 }
 
-fn cargo_build(crate_name: &str, target: Option<&str>) -> Result<PathBuf, String> {
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let mut cmd = Command::new(cargo);
-    cmd.current_dir(root())
-        .args(["build", "--release", "--lib", "-p", crate_name]);
-    if let Some(t) = target {
-        cmd.args(["--target", t]);
-        if t == "x86_64-pc-windows-gnu" {
-            // bindgen (fmi-sys) needs the MinGW compiler's own headers (mm_malloc.h).
-            if let Some(dir) = mingw_include_dir() {
-                cmd.env(
-                    "BINDGEN_EXTRA_CLANG_ARGS_x86_64_pc_windows_gnu",
-                    format!("-I{}", dir.display()),
-                );
-            }
+/// One platform of the packed binaries.
+struct Platform {
+    /// The folder under `binaries/` (FMI 2.0 names; FMI 3.0 platform tuples since 2.0.4 for
+    /// the platforms FMI 2.0 does not name).
+    folder: &'static str,
+    /// The Rust target; `None` for the host (linux64).
+    triple: Option<&'static str>,
+    /// The C compiler that links it (the rustc linker of the target) and its Debian package.
+    linker: &'static str,
+    package: &'static str,
+}
+
+const HOST: Platform = Platform {
+    folder: "linux64",
+    triple: None,
+    linker: "cc",
+    package: "gcc",
+};
+
+const CROSS: [Platform; 2] = [
+    Platform {
+        folder: "win64",
+        triple: Some("x86_64-pc-windows-gnu"),
+        linker: "x86_64-w64-mingw32-gcc",
+        package: "gcc-mingw-w64-x86-64",
+    },
+    Platform {
+        folder: "aarch64-linux",
+        triple: Some("aarch64-unknown-linux-gnu"),
+        linker: "aarch64-linux-gnu-gcc",
+        package: "gcc-aarch64-linux-gnu",
+    },
+];
+
+impl Platform {
+    /// The file name of `crate_name`'s cdylib and of the packed binary of model `id`.
+    fn file_names(&self, crate_name: &str, id: &str) -> (String, String) {
+        if self.folder == "win64" {
+            (format!("{crate_name}.dll"), format!("{id}.dll"))
+        } else {
+            (format!("lib{crate_name}.so"), format!("{id}.so"))
         }
     }
-    let status = cmd.status().map_err(|e| format!("cannot run cargo: {e}"))?;
-    if !status.success() {
-        return Err(format!(
-            "cargo build failed for {}",
-            target.unwrap_or("the host")
-        ));
+
+    fn release_dir(&self) -> PathBuf {
+        match self.triple {
+            Some(t) => target_dir().join(t).join("release"),
+            None => target_dir().join("release"),
+        }
     }
-    let dir = match target {
-        Some(t) => target_dir().join(t).join("release"),
-        None => target_dir().join("release"),
-    };
-    Ok(match target {
-        Some(t) if t.contains("windows") => dir.join(format!("{crate_name}.dll")),
-        _ => dir.join(format!("lib{crate_name}.so")),
-    })
-}
 
-/// The MinGW GCC include directory holding mm_malloc.h (win32 threading flavour first).
-fn mingw_include_dir() -> Option<PathBuf> {
-    let mut dirs: Vec<PathBuf> = fs::read_dir("/usr/lib/gcc/x86_64-w64-mingw32")
-        .ok()?
-        .filter_map(|e| e.ok().map(|e| e.path().join("include")))
-        .filter(|p| p.join("mm_malloc.h").exists())
-        .collect();
-    dirs.sort_by_key(|p| !p.to_string_lossy().contains("win32"));
-    dirs.into_iter().next()
-}
-
-fn windows_target_installed() -> bool {
-    Command::new("rustup")
-        .args(["target", "list", "--installed"])
-        .output()
-        .map(|o| {
-            String::from_utf8_lossy(&o.stdout)
-                .lines()
-                .any(|l| l.trim() == "x86_64-pc-windows-gnu")
-        })
-        .unwrap_or(false)
-        && Command::new("x86_64-w64-mingw32-gcc")
+    /// Why this platform cannot be built here, if it cannot.
+    fn missing(&self) -> Option<String> {
+        let triple = self.triple?;
+        let sysroot = Command::new(std::env::var("RUSTC").unwrap_or_else(|_| "rustc".into()))
+            .args(["--print", "sysroot"])
+            .output()
+            .ok()
+            .and_then(|o| String::from_utf8(o.stdout).ok())
+            .map(|s| PathBuf::from(s.trim()));
+        let std_installed = sysroot
+            .map(|s| s.join("lib/rustlib").join(triple).join("lib").is_dir())
+            .unwrap_or(false);
+        if !std_installed {
+            return Some(format!(
+                "the Rust target {triple} is not installed (rustup target add {triple})"
+            ));
+        }
+        let linker_runs = Command::new(self.linker)
             .arg("--version")
             .output()
-            .is_ok()
+            .map(|o| o.status.success())
+            .unwrap_or(false);
+        if !linker_runs {
+            return Some(format!(
+                "its linker {} is missing (apt-get install {})",
+                self.linker, self.package
+            ));
+        }
+        None
+    }
+
+    /// Builds the cdylibs of `fmus` for this platform in one cargo invocation.
+    fn build(&self, fmus: &[&Fmu]) -> Result<(), String> {
+        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+        let mut cmd = Command::new(cargo);
+        cmd.current_dir(root())
+            .args(["build", "--release", "--lib"]);
+        for f in fmus {
+            cmd.args(["-p", f.crate_name]);
+        }
+        if let Some(t) = self.triple {
+            cmd.args(["--target", t]);
+            // The linker of the target (also in .cargo/config.toml, for plain cargo commands).
+            let var = format!("CARGO_TARGET_{}_LINKER", t.to_uppercase().replace('-', "_"));
+            if std::env::var_os(&var).is_none() {
+                cmd.env(var, self.linker);
+            }
+        }
+        let status = cmd.status().map_err(|e| format!("cannot run cargo: {e}"))?;
+        if status.success() {
+            Ok(())
+        } else {
+            Err(format!(
+                "cargo build failed for {} ({}); `scripts/build-fmu --host-only` builds linux64 alone",
+                self.folder,
+                self.triple.unwrap_or("host")
+            ))
+        }
+    }
 }
 
 fn html_escape(s: &str) -> String {
@@ -216,7 +270,8 @@ fn add(zip: &mut zip::ZipWriter<fs::File>, name: &str, bytes: &[u8]) -> Result<(
     zip.write_all(bytes).map_err(|e| e.to_string())
 }
 
-fn build(f: &Fmu, skip_windows: bool) -> Result<PathBuf, String> {
+/// Packs `target/fmu/<id>.fmu` with the binaries of `platforms` (already built).
+fn pack(f: &Fmu, platforms: &[&Platform]) -> Result<PathBuf, String> {
     let id = f.info.model_identifier;
     let xml = model_description::xml(f.info);
     let md_dir = root().join("modelDescription");
@@ -226,31 +281,19 @@ fn build(f: &Fmu, skip_windows: bool) -> Result<PathBuf, String> {
         fs::write(&md_path, &xml).map_err(|e| e.to_string())?;
         eprintln!("fmu-build: regenerated {}", md_path.display());
     }
-    let so = cargo_build(f.crate_name, None)?;
-    let so_bytes = fs::read(&so).map_err(|e| format!("{}: {e}", so.display()))?;
-    let dll = if !skip_windows && windows_target_installed() {
-        match cargo_build(f.crate_name, Some("x86_64-pc-windows-gnu"))
-            .and_then(|p| fs::read(&p).map_err(|e| e.to_string()))
-        {
-            Ok(b) => Some(b),
-            Err(e) => {
-                eprintln!("fmu-build: Windows binary of {id} skipped: {e}");
-                None
-            }
-        }
-    } else {
-        None
-    };
     let out_dir = target_dir().join("fmu");
     fs::create_dir_all(&out_dir).map_err(|e| e.to_string())?;
     let fmu = out_dir.join(format!("{id}.fmu"));
     let tmp = out_dir.join(format!("{id}.fmu.{}.partial", std::process::id()));
     let file = fs::File::create(&tmp).map_err(|e| e.to_string())?;
     let mut zip = zip::ZipWriter::new(file);
+    // One modelDescription.xml (one GUID) for every platform's binary.
     add(&mut zip, "modelDescription.xml", xml.as_bytes())?;
-    add(&mut zip, &format!("binaries/linux64/{id}.so"), &so_bytes)?;
-    if let Some(d) = &dll {
-        add(&mut zip, &format!("binaries/win64/{id}.dll"), d)?;
+    for p in platforms {
+        let (built, packed) = p.file_names(f.crate_name, id);
+        let path = p.release_dir().join(built);
+        let bytes = fs::read(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        add(&mut zip, &format!("binaries/{}/{packed}", p.folder), &bytes)?;
     }
     add(
         &mut zip,
@@ -259,11 +302,6 @@ fn build(f: &Fmu, skip_windows: bool) -> Result<PathBuf, String> {
     )?;
     zip.finish().map_err(|e| e.to_string())?;
     fs::rename(&tmp, &fmu).map_err(|e| e.to_string())?;
-    eprintln!(
-        "fmu-build: wrote {} (linux64{})",
-        fmu.display(),
-        if dll.is_some() { ", win64" } else { "" }
-    );
     Ok(fmu)
 }
 
@@ -284,18 +322,18 @@ fn update_readme() -> Result<(), String> {
     Ok(())
 }
 
+const USAGE: &str = "[--host-only] [--skip-windows] [--skip-aarch64] [--only <id>]";
+
 fn run() -> Result<Vec<PathBuf>, String> {
-    let (mut skip_windows, mut only) = (false, None);
+    let (mut skip, mut only) = (Vec::new(), None);
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
-            "--skip-windows" => skip_windows = true,
+            "--host-only" => skip.extend(CROSS.iter().map(|p| p.folder)),
+            "--skip-windows" => skip.push("win64"),
+            "--skip-aarch64" => skip.push("aarch64-linux"),
             "--only" => only = Some(args.next().ok_or("--only needs an FMU name")?),
-            _ => {
-                return Err(format!(
-                    "unknown argument {a}: use [--skip-windows] [--only <id>]"
-                ))
-            }
+            _ => return Err(format!("unknown argument {a}: use {USAGE}")),
         }
     }
     let chosen: Vec<&Fmu> = FMUS
@@ -313,7 +351,40 @@ fn run() -> Result<Vec<PathBuf>, String> {
         ));
     }
     update_readme()?;
-    chosen.iter().map(|f| build(f, skip_windows)).collect()
+    let mut platforms = vec![&HOST];
+    for p in &CROSS {
+        if skip.contains(&p.folder) {
+            eprintln!("fmu-build: {} left out: asked for", p.folder);
+        } else if let Some(why) = p.missing() {
+            eprintln!(
+                "fmu-build: {} left out: {why}; scripts/setup installs it",
+                p.folder
+            );
+        } else {
+            platforms.push(p);
+        }
+    }
+    for p in &platforms {
+        p.build(&chosen)?;
+    }
+    let packed = chosen
+        .iter()
+        .map(|f| pack(f, &platforms))
+        .collect::<Result<Vec<_>, _>>()?;
+    eprintln!(
+        "fmu-build: packed {} for {}",
+        chosen
+            .iter()
+            .map(|f| f.info.model_identifier)
+            .collect::<Vec<_>>()
+            .join(", "),
+        platforms
+            .iter()
+            .map(|p| p.folder)
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    Ok(packed)
 }
 
 fn main() -> ExitCode {

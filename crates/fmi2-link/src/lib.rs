@@ -1,10 +1,8 @@
 //! The one list of the 34 functions of the FMI 2.0 Co-Simulation API ([`fmi2_functions!`],
-//! which `fmi2_slave::export_fmi2!` exports), and a build-script helper for the cdylibs that
-//! hides every dynamic symbol but those (fmi-sys exports a stray `callback_log`). A linker
-//! version script on Linux; `--exclude-symbols` with MinGW (where rustc's own export list
-//! still wins).
-//! On Linux the library is also marked `-z nodelete`: `dlclose` never unmaps it, so instances
-//! outlive a host's unload and reload of the library.
+//! which `fmi2_slave::export_fmi2!` exports, the only symbols an FMU binary exports), and the
+//! build-script helper of the cdylibs: on Linux the library is marked `-z nodelete`
+//! (`dlclose` never unmaps it, so instances outlive a host's unload and reload of the
+//! library).
 //!
 //! Call [`export_only_fmi2`] from the `build.rs` of the crate that builds the cdylib:
 //! `cargo:rustc-cdylib-link-arg` applies only to the package whose build script prints it.
@@ -180,36 +178,19 @@ macro_rules! names {
 
 fmi2_functions!(names);
 
-/// The linker version script that exports [`FMI2_FUNCTIONS`] and nothing else.
-pub fn version_script() -> String {
-    format!(
-        "{{\n  global:\n{}  local:\n    callback_log;\n    *;\n}};\n",
-        FMI2_FUNCTIONS
-            .iter()
-            .map(|n| format!("    {n};\n"))
-            .collect::<String>()
-    )
-}
-
-/// Prints the cargo directives that restrict the cdylib's exports to the FMI 2.0 API.
+/// Prints the cargo directives of an FMU cdylib's link. The exports need none: rustc exports
+/// exactly the `#[no_mangle]` functions of the dependency graph (on Linux through its own
+/// version script, on Windows through its own `.def` file), which are the 34
+/// [`FMI2_FUNCTIONS`] of `fmi2_slave::export_fmi2!` as long as no dependency brings one of its
+/// own (fmi2-slave declares the C types itself, `fmi2_slave::abi`, for that reason); the
+/// tests check the export table of every packed binary. On Linux the library is marked
+/// `-z nodelete`.
 pub fn export_only_fmi2() {
-    let out = std::path::PathBuf::from(std::env::var("OUT_DIR").unwrap_or_default());
-    let script = out.join("fmi2.version");
-    if std::fs::write(&script, version_script()).is_ok() {
-        let target_os = std::env::var("CARGO_CFG_TARGET_OS").unwrap_or_default();
-        if target_os == "linux" {
-            println!(
-                "cargo:rustc-cdylib-link-arg=-Wl,--version-script={}",
-                script.display()
-            );
-            // Never unmapped: a host that dlcloses and reloads the library while instances
-            // are alive (ecos) finds the same statics (the live-instance registry).
-            println!("cargo:rustc-cdylib-link-arg=-Wl,-z,nodelete");
-        }
-        let target_env = std::env::var("CARGO_CFG_TARGET_ENV").unwrap_or_default();
-        if target_os == "windows" && target_env == "gnu" {
-            println!("cargo:rustc-cdylib-link-arg=-Wl,--exclude-symbols,callback_log");
-        }
+    let target_os = std::env::var("CARGO_CFG_TARGET_OS").unwrap_or_default();
+    if target_os == "linux" {
+        // Never unmapped: a host that dlcloses and reloads the library while instances
+        // are alive (ecos) finds the same statics (the live-instance registry).
+        println!("cargo:rustc-cdylib-link-arg=-Wl,-z,nodelete");
     }
     println!("cargo:rerun-if-changed=build.rs");
 }
@@ -223,13 +204,5 @@ mod tests {
         names.sort_unstable();
         names.dedup();
         assert_eq!(names.len(), 34);
-    }
-
-    #[test]
-    fn script_lists_every_function_once() {
-        let s = super::version_script();
-        for f in super::FMI2_FUNCTIONS {
-            assert_eq!(s.matches(&format!(" {f};")).count(), 1, "{f}");
-        }
     }
 }

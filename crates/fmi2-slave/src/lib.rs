@@ -4,6 +4,7 @@
 //! [`SlaveModel`] and invokes [`export_fmi2!`] once in its cdylib to get the 34 `extern "C"`
 //! functions of FMI 2.0 Co-Simulation.
 
+pub mod abi;
 pub mod checks;
 mod codes;
 mod declare;
@@ -132,9 +133,6 @@ macro_rules! generation_tool {
 }
 
 #[doc(hidden)]
-pub use fmi_sys;
-
-#[doc(hidden)]
 pub use fmi2_link;
 
 /// Exports the 34 functions of the FMI 2.0 Co-Simulation C API for the model type `$model`
@@ -153,7 +151,7 @@ macro_rules! export_fmi2 {
         #[allow(non_snake_case)]
         mod __fmi2_exports {
             use ::std::ffi::c_char;
-            use $crate::fmi_sys::fmi2::*;
+            use $crate::abi::*;
 
             $crate::fmi2_link::fmi2_functions!($crate::__fmi2_export_functions);
         }

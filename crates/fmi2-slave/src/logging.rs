@@ -2,7 +2,7 @@
 
 use std::ffi::{c_char, CString};
 
-use fmi_sys::fmi2::{fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status};
+use crate::abi::{fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status};
 
 /// Log categories (see modelDescription.xml LogCategories).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -29,9 +29,9 @@ impl LogCategory {
 
     fn status(self) -> fmi2Status {
         match self {
-            LogCategory::Events | LogCategory::Notice => fmi_sys::fmi2::fmi2Status_fmi2OK,
-            LogCategory::Warning => fmi_sys::fmi2::fmi2Status_fmi2Warning,
-            LogCategory::Error => fmi_sys::fmi2::fmi2Status_fmi2Error,
+            LogCategory::Events | LogCategory::Notice => crate::abi::fmi2Status_fmi2OK,
+            LogCategory::Warning => crate::abi::fmi2Status_fmi2Warning,
+            LogCategory::Error => crate::abi::fmi2Status_fmi2Error,
         }
     }
 }

@@ -8,10 +8,10 @@
 use std::ffi::{c_char, c_void, CStr};
 use std::sync::Mutex;
 
+use fmi2_slave::abi::*;
 use fmi2_slave::exports::*;
 use fmi2_slave::variables::{ModelInfo, Unit};
 use fmi2_slave::{Log, SlaveModel, StepOutcome};
-use fmi_sys::fmi2::*;
 
 fmi2_slave::variables! {
     impl Panicky;

@@ -11,7 +11,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
-use fmi_sys::fmi2::*;
+use crate::abi::*;
 
 use crate::instance::{Instance, SavedState, Status};
 use crate::logging::{LogCategory, Logger};

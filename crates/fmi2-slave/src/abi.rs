@@ -1,0 +1,73 @@
+//! The C types of the FMI 2.0 API that a slave exports, as `fmi2TypesPlatform.h` and
+//! `fmi2FunctionTypes.h` declare them (the names are the headers' names, the enumerations
+//! bindgen-style: the type alias plus one `Type_value` constant per enumerator).
+//!
+//! Written here rather than taken from the `fmi-sys` bindings: `fmi-sys` also links a logger
+//! of its own with an unmangled `callback_log`, which every cdylib would export (rustc lists
+//! every `#[no_mangle]` function of the dependency graph as an export, on Windows in a `.def`
+//! file that no linker flag overrides). Without it rustc's own export list is exactly the 34
+//! `fmi2*` functions on every target, and the FMU build needs no bindgen. `tests/abi.rs`
+//! checks these declarations against the `fmi-sys` bindings of the standard's headers.
+#![allow(non_camel_case_types, non_snake_case, non_upper_case_globals)]
+
+use std::ffi::{c_char, c_int, c_uint, c_void};
+
+pub type fmi2Component = *mut c_void;
+pub type fmi2ComponentEnvironment = *mut c_void;
+pub type fmi2FMUstate = *mut c_void;
+pub type fmi2ValueReference = c_uint;
+pub type fmi2Real = f64;
+pub type fmi2Integer = c_int;
+pub type fmi2Boolean = c_int;
+pub type fmi2Char = c_char;
+pub type fmi2String = *const fmi2Char;
+pub type fmi2Byte = c_char;
+
+pub const fmi2True: fmi2Boolean = 1;
+pub const fmi2False: fmi2Boolean = 0;
+
+pub type fmi2Status = c_uint;
+pub const fmi2Status_fmi2OK: fmi2Status = 0;
+pub const fmi2Status_fmi2Warning: fmi2Status = 1;
+pub const fmi2Status_fmi2Discard: fmi2Status = 2;
+pub const fmi2Status_fmi2Error: fmi2Status = 3;
+pub const fmi2Status_fmi2Fatal: fmi2Status = 4;
+pub const fmi2Status_fmi2Pending: fmi2Status = 5;
+
+pub type fmi2Type = c_uint;
+pub const fmi2Type_fmi2ModelExchange: fmi2Type = 0;
+pub const fmi2Type_fmi2CoSimulation: fmi2Type = 1;
+
+pub type fmi2StatusKind = c_uint;
+pub const fmi2StatusKind_fmi2DoStepStatus: fmi2StatusKind = 0;
+pub const fmi2StatusKind_fmi2PendingStatus: fmi2StatusKind = 1;
+pub const fmi2StatusKind_fmi2LastSuccessfulTime: fmi2StatusKind = 2;
+pub const fmi2StatusKind_fmi2Terminated: fmi2StatusKind = 3;
+
+/// `void logger(env, instanceName, status, category, message, ...)`: C-variadic.
+pub type fmi2CallbackLogger = Option<
+    unsafe extern "C" fn(
+        componentEnvironment: fmi2ComponentEnvironment,
+        instanceName: fmi2String,
+        status: fmi2Status,
+        category: fmi2String,
+        message: fmi2String,
+        ...
+    ),
+>;
+pub type fmi2CallbackAllocateMemory =
+    Option<unsafe extern "C" fn(nobj: usize, size: usize) -> *mut c_void>;
+pub type fmi2CallbackFreeMemory = Option<unsafe extern "C" fn(obj: *mut c_void)>;
+pub type fmi2StepFinished = Option<
+    unsafe extern "C" fn(componentEnvironment: fmi2ComponentEnvironment, status: fmi2Status),
+>;
+
+#[repr(C)]
+#[derive(Debug, Copy, Clone)]
+pub struct fmi2CallbackFunctions {
+    pub logger: fmi2CallbackLogger,
+    pub allocateMemory: fmi2CallbackAllocateMemory,
+    pub freeMemory: fmi2CallbackFreeMemory,
+    pub stepFinished: fmi2StepFinished,
+    pub componentEnvironment: fmi2ComponentEnvironment,
+}

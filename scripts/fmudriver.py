@@ -102,7 +102,7 @@ class ExtractedFMU:
     def __init__(self, path, unzipdir=None, prefix: str | None = None):
         path = Path(path)
         if not path.is_file():
-            raise FileNotFoundError(f"{path} is missing: run scripts/build-fmu --skip-windows")
+            raise FileNotFoundError(f"{path} is missing: run scripts/build-fmu --host-only")
         self.path = path
         self.md = read_model_description(str(path))
         self._tmp = None

@@ -112,7 +112,7 @@ def try_mutant(m: Mutant, work: Path, env, log) -> str:
         if run(["cargo", "build", "--release", "--workspace", "-q"], work, env, log) != 0:
             return "did not build"
         # The FMUs always: the Rust host tests and the fuzzer load them.
-        if run(["scripts/build-fmu", "--skip-windows"], work, env, log) != 0:
+        if run(["scripts/build-fmu", "--host-only"], work, env, log) != 0:
             return "did not build"
         rust = ["cargo", "test", "--release", "--workspace", "-q", "--no-fail-fast"]
         if run(rust, work, env, log) != 0:

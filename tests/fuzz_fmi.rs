@@ -11,7 +11,7 @@
 //! which is then cut down further call by call. Failure persistence is off: a run is
 //! identified by its seed.
 //!
-//! Build the FMUs first (`scripts/build-fmu --skip-windows`, same CARGO_TARGET_DIR), then
+//! Build the FMUs first (`scripts/build-fmu --host-only`, same CARGO_TARGET_DIR), then
 //! `cargo test --release --test fuzz_fmi -- --nocapture`. Environment:
 //! - `FW_FUZZ_CASES`: sequences per FMU (default 1000);
 //! - `FW_FUZZ_SEED`: base seed (else `PROPTEST_RNG_SEED`, else a fixed default);

@@ -45,7 +45,7 @@ pub fn fmu_path() -> PathBuf {
     if !p.is_file() {
         panic!(
             "the built FMU is missing: {} does not exist.\n\
-             Build it first with `scripts/build-fmu --skip-windows` (from {}), then run \
+             Build it first with `scripts/build-fmu --host-only` (from {}), then run \
              `cargo test --release --test fmi_host` again.",
             p.display(),
             env!("CARGO_MANIFEST_DIR")

@@ -4,7 +4,7 @@
 //! wrong call sequences and arguments (`wrong_sequences`), independent instances
 //! (`instances`), fmi2Discard, step sizes, logging, start and stop time (`stepping`).
 //!
-//! Build the FMU first: `scripts/build-fmu --skip-windows`, then
+//! Build the FMU first: `scripts/build-fmu --host-only`, then
 //! `cargo test --release --test fmi_host`.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 

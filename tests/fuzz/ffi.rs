@@ -361,7 +361,7 @@ pub fn fmu_path(name: &str) -> PathBuf {
     if !p.is_file() {
         panic!(
             "the built FMU is missing: {} does not exist.\n\
-             Build it first with `scripts/build-fmu --skip-windows` (from {}; with the same \
+             Build it first with `scripts/build-fmu --host-only` (from {}; with the same \
              CARGO_TARGET_DIR), then run `cargo test --release --test fuzz_fmi` again.",
             p.display(),
             env!("CARGO_MANIFEST_DIR")

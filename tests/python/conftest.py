@@ -1,7 +1,7 @@
 """Fixtures of the fmpy test suite of the FrictionWedge FMU.
 
 The FMU is ``<repo>/target/fmu/FrictionWedge.fmu`` (``fmudriver.fmu_path``, the shared driver
-in scripts/fmudriver.py); build it first with ``scripts/build-fmu --skip-windows``. Importing
+in scripts/fmudriver.py); build it first with ``scripts/build-fmu --host-only``. Importing
 fwtools puts scripts/ on sys.path, so the test modules can import the scripts' modules.
 """
 
@@ -56,7 +56,7 @@ def fmu_path() -> Path:
     if not FMU_PATH.is_file():
         pytest.fail(
             f"the FMU {FMU_PATH} is missing: build it with "
-            f"`cd {REPO_ROOT} && scripts/build-fmu --skip-windows`",
+            f"`cd {REPO_ROOT} && scripts/build-fmu --host-only`",
             pytrace=False,
         )
     return FMU_PATH

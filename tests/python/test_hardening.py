@@ -313,7 +313,7 @@ def companion_fmus(tmp_path_factory):
     for ident in ("CarBody", "TrackIrregularity"):
         path = fmudriver.fmu_path(ident)
         if not path.is_file():
-            pytest.fail(f"{path} is missing: build it with scripts/build-fmu --skip-windows")
+            pytest.fail(f"{path} is missing: build it with scripts/build-fmu --host-only")
         out[ident] = fmudriver.extract(path, tmp_path_factory.mktemp(ident))
     return out
 

@@ -116,3 +116,18 @@ def test_the_real_machine_is_usable():
 def test_unknown_prerequisite_is_an_error(tmp_path):
     r = run(tmp_path, "libfoo")
     assert r.returncode == 2 and "unknown prerequisite" in r.stderr
+
+
+def test_a_missing_rust_target_is_installed_with_rustup(tmp_path):
+    """The other platforms' Rust targets count as installed when rustc's sysroot has their
+    standard library; scripts/setup installs the missing ones with `rustup target add`."""
+    sysroot = tmp_path / "sysroot"
+    (sysroot / "lib/rustlib/x86_64-pc-windows-gnu/lib").mkdir(parents=True)
+    (sysroot / "lib/rustlib/aarch64-unknown-linux-gnu").mkdir(parents=True)  # no lib/: absent
+    r = run(tmp_path, "win64-target", "aarch64-target", FW_RUST_SYSROOT=str(sysroot))
+    assert r.returncode == 1
+    assert "rustup target add aarch64-unknown-linux-gnu" in r.stderr
+    assert "x86_64-pc-windows-gnu" not in r.stderr
+    r = run(tmp_path, "--rustup", "win64-target", "aarch64-target", FW_RUST_SYSROOT=str(sysroot))
+    assert r.stdout.split() == ["aarch64-unknown-linux-gnu"]
+    assert run(tmp_path, "--apt", "win64-target", FW_RUST_SYSROOT=str(sysroot)).stdout == ""

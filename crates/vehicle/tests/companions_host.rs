@@ -1,6 +1,6 @@
 //! The BUILT CarBody and TrackIrregularity FMUs (target/fmu/*.fmu) loaded through a real
 //! FMI 2.0 importer, the `fmi` crate, as a master would: dlopen, C calls. `scripts/test` also
-//! runs this binary under valgrind. Build the FMUs first: `scripts/build-fmu --skip-windows`.
+//! runs this binary under valgrind. Build the FMUs first: `scripts/build-fmu --host-only`.
 #![allow(clippy::unwrap_used, clippy::expect_used, clippy::panic)]
 
 use std::collections::HashMap;
@@ -17,7 +17,7 @@ fn fmu(name: &str) -> PathBuf {
         .join(format!("{name}.fmu"));
     assert!(
         p.is_file(),
-        "{} is missing: run scripts/build-fmu --skip-windows first",
+        "{} is missing: run scripts/build-fmu --host-only first",
         p.display()
     );
     p

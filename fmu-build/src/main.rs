@@ -329,9 +329,9 @@ fn run() -> Result<Vec<PathBuf>, String> {
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {
         match a.as_str() {
-            "--host-only" => skip.extend(CROSS.iter().map(|p| p.folder)),
-            "--skip-windows" => skip.push("win64"),
-            "--skip-aarch64" => skip.push("aarch64-linux"),
+            "--host-only" => skip.extend(CROSS.iter().map(|p| (p.folder, "--host-only"))),
+            "--skip-windows" => skip.push(("win64", "--skip-windows")),
+            "--skip-aarch64" => skip.push(("aarch64-linux", "--skip-aarch64")),
             "--only" => only = Some(args.next().ok_or("--only needs an FMU name")?),
             _ => return Err(format!("unknown argument {a}: use {USAGE}")),
         }
@@ -353,8 +353,8 @@ fn run() -> Result<Vec<PathBuf>, String> {
     update_readme()?;
     let mut platforms = vec![&HOST];
     for p in &CROSS {
-        if skip.contains(&p.folder) {
-            eprintln!("fmu-build: {} left out: asked for", p.folder);
+        if let Some((_, flag)) = skip.iter().find(|(folder, _)| *folder == p.folder) {
+            eprintln!("fmu-build: {} left out ({flag})", p.folder);
         } else if let Some(why) = p.missing() {
             eprintln!(
                 "fmu-build: {} left out: {why}; scripts/setup installs it",

@@ -325,6 +325,11 @@ fn update_readme() -> Result<(), String> {
 const USAGE: &str = "[--host-only] [--skip-windows] [--skip-aarch64] [--only <id>]";
 
 fn run() -> Result<Vec<PathBuf>, String> {
+    if !cfg!(all(target_os = "linux", target_arch = "x86_64")) {
+        return Err(
+            "fmu-build runs on x86-64 Linux: the host's binaries are the linux64 ones".into(),
+        );
+    }
     let (mut skip, mut only) = (Vec::new(), None);
     let mut args = std::env::args().skip(1);
     while let Some(a) = args.next() {

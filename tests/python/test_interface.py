@@ -26,6 +26,12 @@ fmi2DoStep fmi2CancelStep fmi2GetStatus fmi2GetRealStatus fmi2GetIntegerStatus
 fmi2GetBooleanStatus fmi2GetStringStatus
 """.split()
 
+FMI2_ME_FUNCTIONS = """
+fmi2EnterEventMode fmi2NewDiscreteStates fmi2EnterContinuousTimeMode fmi2CompletedIntegratorStep
+fmi2SetTime fmi2SetContinuousStates fmi2GetDerivatives fmi2GetEventIndicators
+fmi2GetContinuousStates fmi2GetNominalsOfContinuousStates
+""".split()
+
 
 # -- the archive -------------------------------------------------------------------------
 
@@ -42,10 +48,10 @@ def test_archive_contents(fmu_path):
         assert required in names
 
 
-def test_binary_exports_all_34_cosimulation_functions(unzipdir):
+def test_binary_exports_the_34_cosimulation_and_10_model_exchange_functions(unzipdir):
     lib = ctypes.CDLL(str(unzipdir / "binaries" / "linux64" / "FrictionWedge.so"))
-    assert len(FMI2_CS_FUNCTIONS) == 34
-    missing = [f for f in FMI2_CS_FUNCTIONS if not hasattr(lib, f)]
+    assert len(FMI2_CS_FUNCTIONS) == 34 and len(FMI2_ME_FUNCTIONS) == 10
+    missing = [f for f in FMI2_CS_FUNCTIONS + FMI2_ME_FUNCTIONS if not hasattr(lib, f)]
     assert missing == []
     lib.fmi2GetVersion.restype = ctypes.c_char_p
     lib.fmi2GetTypesPlatform.restype = ctypes.c_char_p

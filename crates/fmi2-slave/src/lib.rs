@@ -5,6 +5,7 @@
 //! [`export_fmi2!`] once in its cdylib to get the 44 `extern "C"` functions of FMI 2.0 (the
 //! Model Exchange ones refuse a model that declares no Model Exchange interface).
 
+pub mod abi;
 pub mod docs;
 #[doc(hidden)]
 pub mod exports;
@@ -19,9 +20,6 @@ pub mod model_description;
 pub trait Fmi2Model: fmi_core::CoSimulation + fmi_core::ModelExchange {}
 
 impl<M: fmi_core::CoSimulation + fmi_core::ModelExchange> Fmi2Model for M {}
-
-#[doc(hidden)]
-pub use fmi_sys;
 
 #[doc(hidden)]
 pub use fmi2_link;
@@ -42,7 +40,7 @@ macro_rules! export_fmi2 {
         #[allow(non_snake_case)]
         mod __fmi2_exports {
             use ::std::ffi::c_char;
-            use $crate::fmi_sys::fmi2::*;
+            use $crate::abi::*;
 
             $crate::fmi2_link::fmi2_functions!($crate::__fmi2_export_functions);
         }

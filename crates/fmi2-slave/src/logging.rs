@@ -2,8 +2,8 @@
 
 use std::ffi::{c_char, CString};
 
+use crate::abi::{fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status};
 use fmi_core::LogCategory;
-use fmi_sys::fmi2::{fmi2CallbackLogger, fmi2ComponentEnvironment, fmi2Status};
 
 /// The fmi2 category name and status of each kind of message.
 trait Fmi2Category {
@@ -22,9 +22,9 @@ impl Fmi2Category for LogCategory {
 
     fn status(self) -> fmi2Status {
         match self {
-            LogCategory::Events | LogCategory::Notice => fmi_sys::fmi2::fmi2Status_fmi2OK,
-            LogCategory::Warning => fmi_sys::fmi2::fmi2Status_fmi2Warning,
-            LogCategory::Error => fmi_sys::fmi2::fmi2Status_fmi2Error,
+            LogCategory::Events | LogCategory::Notice => crate::abi::fmi2Status_fmi2OK,
+            LogCategory::Warning => crate::abi::fmi2Status_fmi2Warning,
+            LogCategory::Error => crate::abi::fmi2Status_fmi2Error,
         }
     }
 }

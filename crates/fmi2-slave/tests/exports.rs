@@ -8,12 +8,12 @@
 use std::ffi::{c_char, c_void, CStr};
 use std::sync::Mutex;
 
+use fmi2_slave::abi::*;
 use fmi2_slave::exports::*;
 use fmi_core::variables::{ModelInfo, Unit};
 use fmi_core::{
     CoSimulation, Experiment, Interface, Log, Model, ModelExchange, StepReport, StepStop,
 };
-use fmi_sys::fmi2::*;
 
 fmi_core::variables! {
     impl Panicky;

@@ -9,6 +9,7 @@
 use std::ffi::{c_char, c_void, CStr, CString};
 use std::sync::Mutex;
 
+use fmi2_slave::abi::*;
 use fmi2_slave::exports::*;
 use fmi_core::checks::{restore_model_state, save_model_state};
 use fmi_core::variables::{ModelExchangeInfo, ModelInfo, Unit};
@@ -16,7 +17,6 @@ use fmi_core::{
     CoSimulation, DiscreteUpdate, Experiment, Interface, Log, Model, ModelExchange, StepReport,
     StepStop,
 };
-use fmi_sys::fmi2::*;
 use serde::{Deserialize, Serialize};
 
 fmi_core::variables! {

@@ -1,4 +1,4 @@
-//! The bodies of the 34 `extern "C"` functions of FMI 2.0 Co-Simulation, generic over the
+//! The bodies of the 44 `extern "C"` functions of FMI 2.0, generic over the
 //! model (`fmi2_link::fmi2_functions!` lists them, `export_fmi2!` exports each under its
 //! name for one model). Each one checks its pointers, looks the instance up among the live
 //! ones (a freed or foreign pointer is refused, not dereferenced) and runs inside
@@ -11,7 +11,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
-use fmi_sys::fmi2::*;
+use crate::abi::*;
 
 use crate::instance::{EventInfo, Instance, SavedState, Status};
 use crate::logging::Logger;

@@ -9,7 +9,8 @@ low-level ``FMU2Slave``, shared by the scripts and the pytest suite:
 * ``Slave``: one instance with name-based access: instantiate, ``init`` (setupExperiment,
   enter initialization, set parameters, exit initialization), ``vr``/``vrs``/``by_type``
   (name -> value reference), ``set``/``get``/``sample`` (typed by the model description),
-  ``step``, ``run`` (fixed steps, recorded), ``close`` (also as a context manager); the raw
+  ``step``, ``run`` (fixed steps, recorded), ``reset`` (fmi2Reset: the same instance again
+  as freshly instantiated, for the next run), ``close`` (also as a context manager); the raw
   FMU2Slave is ``Slave.fmu`` for anything else;
 * the logger (``callbacks``, ``ROUTES``): fmpy's native logger proxy (it formats the FMU's
   printf-style messages) keeps ONE process-wide Python target, the last one registered, so
@@ -274,6 +275,21 @@ class Slave:
 
     def warnings(self):
         return [m for s, c, m in self.messages if s == 1]
+
+    def reset(self) -> bool:
+        """fmi2Reset: back to the instantiated state with the start values, the log
+        messages and the clock cleared, to run the next case in the same instance. Returns
+        False (the instance unchanged) when the FMU refuses it (e.g. after fmi2Fatal); the
+        caller should then close the instance and instantiate a new one."""
+        if self._freed:
+            return False
+        try:
+            self.fmu.reset()
+        except Exception:
+            return False
+        self.messages.clear()
+        self.t = 0.0
+        return True
 
     def close(self):
         """fmi2Terminate (its failure ignored) and fmi2FreeInstance, once."""

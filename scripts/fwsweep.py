@@ -20,7 +20,9 @@ import math
 import multiprocessing as mp
 import os
 import sys
+import threading
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -51,7 +53,7 @@ TABLE1 = _parameter_defaults()
 SERIES_VARS = [
     "bolster_displacement", "bolster_velocity", "excitation_displacement",
     "normal_force_wedge_side_frame", "normal_force_wedge_bolster", "sticking",
-    "contact_lost", "sliding_direction",
+    "contact_lost", "sliding_direction", "friction_energy",
 ]
 
 CALCULATED_VARS = [
@@ -82,38 +84,61 @@ def nondimensional(params: dict) -> tuple[float, float]:
 
 
 # --------------------------------------------------------------------------------------
-# One FMU per process: extracted once, one instance per case
+# One FMU per process, one reused instance per thread
 # --------------------------------------------------------------------------------------
 
 _RT: fmudriver.ExtractedFMU | None = None
+_RT_LOCK = threading.Lock()
+_LOCAL = threading.local()
+#: Run every case in the thread's one instance, reset with fmi2Reset after each case (the
+#: default); False: a fresh instance per case, freed at its end.
+REUSE = True
 
 
 def runtime() -> fmudriver.ExtractedFMU:
     """The FMU of this process, extracted on first use (to a temporary directory removed at
     exit): call it before forking workers so that they share it."""
     global _RT
-    if _RT is None:
-        _RT = fmudriver.extract(FMU_PATH, prefix="fwsweep-")
-    return _RT
+    with _RT_LOCK:
+        if _RT is None:
+            _RT = fmudriver.extract(FMU_PATH, prefix="fwsweep-")
+        return _RT
+
+
+def use_fmu(path) -> None:
+    """Runs the cases with the FrictionWedge FMU at ``path`` from now on (a study worker that
+    received its copy of the FMU); instances of the previous one are freed."""
+    global FMU_PATH, _RT
+    with _RT_LOCK:
+        if _RT is not None and Path(path) == Path(FMU_PATH):
+            return
+        FMU_PATH = Path(path)
+        _RT = None
+    for slave in getattr(_LOCAL, "free", []):
+        slave.close()
+    _LOCAL.free = []
 
 
 class FMUError(RuntimeError):
     pass
 
 
-class Instance(fmudriver.Slave):
-    """An initialized instance with the case's parameters (context manager); an
-    initialization the FMU refuses raises FMUError with the FMU's error messages."""
+class Case(fmudriver.Slave):
+    """An instance of the sweep's FMU (not initialized) with ``record``."""
 
-    def __init__(self, params: dict | None = None, start_time: float = 0.0):
+    def __init__(self):
         rt = runtime()
         super().__init__(rt.unzipdir, rt.md, name=f"sweep{os.getpid()}")
+
+    def start(self, params: dict | None = None, start_time: float = 0.0):
+        """Initializes with the case's parameters; a refusal raises FMUError with the FMU's
+        error messages."""
         try:
             self.init(start_time=start_time, **(params or {}))
         except Exception as exc:
-            msg = "; ".join(m for s, _, m in self.messages if s >= 3) or str(exc)
-            self.close()
-            raise FMUError(msg) from None
+            raise FMUError("; ".join(m for s, _, m in self.messages if s >= 3)
+                           or str(exc)) from None
+        return self
 
     def record(self, t_end: float, n: int, names=SERIES_VARS) -> dict:
         """n equal steps from the current time to t_end; returns the samples after each
@@ -148,20 +173,59 @@ class Instance(fmudriver.Slave):
         return out
 
 
+class Instance(Case):
+    """A fresh initialized instance with the case's parameters (context manager, freed at
+    its end); an initialization the FMU refuses raises FMUError with the FMU's messages."""
+
+    def __init__(self, params: dict | None = None, start_time: float = 0.0):
+        super().__init__()
+        try:
+            self.start(params, start_time)
+        except FMUError:
+            self.close()
+            raise
+
+
+def _release(case: Case) -> None:
+    """Back to the thread's pool after fmi2Reset (REUSE), else (or if the reset fails) freed."""
+    if REUSE and case.reset():
+        _LOCAL.free = getattr(_LOCAL, "free", []) + [case]
+    else:
+        case.close()
+
+
+@contextmanager
+def instance(params: dict | None = None, start_time: float = 0.0):
+    """An initialized instance for one case: the thread's instance after fmi2Reset (REUSE),
+    else a fresh one; given back (reset) or freed at the end of the ``with`` block. A
+    refused initialization raises FMUError with the FMU's messages."""
+    free = getattr(_LOCAL, "free", [])
+    case = free.pop() if free else Case()
+    try:
+        case.start(params, start_time)
+        yield case
+    except Exception as exc:
+        if not isinstance(exc, FMUError) and case.errors():
+            exc.fmu_messages = case.errors()  # what the FMU logged, for the error's row
+        raise
+    finally:
+        _release(case)
+
+
 # --------------------------------------------------------------------------------------
 # Cases
 # --------------------------------------------------------------------------------------
 
 def calculated(params: dict | None = None) -> dict:
     """The FMU's calculated parameters (coefficients, harmonic balance) for a case."""
-    with Instance(params) as inst:
+    with instance(params) as inst:
         return inst.sample(CALCULATED_VARS)
 
 
 def simulate(params: dict | None = None, t_end: float = 2.0, dt: float = 1e-4,
              names=SERIES_VARS) -> dict:
     """Time series from rest (t = 0 included, outputs at the initial state)."""
-    with Instance(params) as inst:
+    with instance(params) as inst:
         first = inst.sample(names)
         out = inst.record(t_end, int(round(t_end / dt)), names)
         n_warn = len(inst.warnings())
@@ -220,13 +284,14 @@ def steady_state(params: dict | None = None, samples: int = 1000, max_periods: i
     T = 1.0 / f
     res = {"frequency": f, "amplitude": A}
     res["a"], res["psi"] = nondimensional(p)
+    held = instance(params)
     try:
-        inst = Instance(params)
+        inst = held.__enter__()
     except FMUError as exc:
         res.update(error=str(exc), converged=False)
         return res
     bnames = ["bolster_displacement", "bolster_velocity", "sliding_direction"]
-    with inst:
+    try:
         res.update(inst.sample(CALCULATED_VARS))
         k = 0
         prev = inst.sample(bnames)
@@ -253,6 +318,8 @@ def steady_state(params: dict | None = None, samples: int = 1000, max_periods: i
                 prev = inst.sample(bnames)
         n_warn = len(inst.warnings())
         isolation_fmu = inst.sample(["isolation_rate", "isolation_rate_with_offset"])
+    finally:
+        held.__exit__(None, None, None)
     per = {x: last[x] for x in SERIES_VARS}
     per["time"] = last["time"] - (k - 1) * T  # from the start of the period
     y = per["bolster_displacement"]
@@ -268,6 +335,7 @@ def steady_state(params: dict | None = None, samples: int = 1000, max_periods: i
         max_dy=max_dy,
         stick_fraction=float(np.mean(s)),
         stick_intervals_per_period=_n_intervals_cyclic(s),
+        friction_energy_per_period=float(last["friction_energy"][-1] - a["friction_energy"][-1]),
         pattern=classify(y, s),
         contact_lost=bool(per["contact_lost"].any()
                           or min(per["normal_force_wedge_side_frame"].min(),

@@ -1,7 +1,8 @@
-"""Sweep machinery for the paper reproduction: drives the built FrictionWedge FMU through
-fmpy's FMU2Slave (scripts/fmudriver.py, one instance per case), finds the periodic steady
-state, classifies the stick pattern and runs many cases in parallel with a plain-text
-progress bar.
+"""Sweep machinery for the paper reproduction and the studies: drives the built FrictionWedge
+FMU through fmpy's FMU2Slave (scripts/fmudriver.py; one instance per thread, reset with
+fmi2Reset between cases), finds the periodic steady state, classifies the stick pattern and
+runs many cases in parallel (through the study runner on Dask, scripts/study.py) with a
+plain-text progress bar.
 
 Only the built FMU (``target/fmu/FrictionWedge.fmu``) is used, never the Rust library.
 
@@ -17,7 +18,6 @@ returned with ``converged = False`` and the measured max |dY_b| of its last two 
 from __future__ import annotations
 
 import math
-import multiprocessing as mp
 import os
 import sys
 import threading
@@ -359,17 +359,8 @@ def steady_state(params: dict | None = None, samples: int = 1000, max_periods: i
 
 
 # --------------------------------------------------------------------------------------
-# Parallel execution with a progress bar
+# Parallel execution (through the study runner) with a progress bar
 # --------------------------------------------------------------------------------------
-
-def _call(task):
-    key, fn, kwargs = task
-    t0 = time.perf_counter()
-    try:
-        out = globals()[fn](**kwargs)
-    except FMUError as exc:
-        out = {"error": str(exc)}
-    return key, out, time.perf_counter() - t0
 
 
 class Progress:
@@ -407,20 +398,15 @@ class Progress:
 
 def run_tasks(tasks, processes: int | None = None, label: str = "cases") -> dict:
     """tasks: list of (key, function name in this module, kwargs). Returns {key: result}.
-    Cases run in a pool of ``processes`` workers (default: the CPU count), one FMU
-    instance per case; the longest cases should come first for balance."""
+    The cases run through the study runner (scripts/study.py: ``execute`` on Dask) on a
+    LocalCluster of ``processes`` worker processes (default: the CPU count; 1: one worker
+    thread in this process), each worker thread reusing its instance; the longest cases
+    should come first for balance."""
+    import study
+
     processes = processes or os.cpu_count() or 1
-    results, timings = {}, {}
-    bar = Progress(len(tasks), label)
-    if processes == 1:
-        for task in tasks:
-            key, out, dt = _call(task)
-            results[key], timings[key] = out, dt
-            bar.update()
-        return results
-    ctx = mp.get_context("fork") if sys.platform.startswith("linux") else mp.get_context()
-    with ctx.Pool(processes) as pool:
-        for key, out, dt in pool.imap_unordered(_call, tasks, chunksize=1):
-            results[key], timings[key] = out, dt
-            bar.update()
-    return results
+    client = study.make_client(workers=processes, processes=processes > 1, quiet=True)
+    try:
+        return study.run_tasks(tasks, client, label=label)
+    finally:
+        study.close_client(client)

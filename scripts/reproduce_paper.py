@@ -20,6 +20,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import fwsweep as fw  # noqa: E402
+import study as st  # noqa: E402
 
 import matplotlib  # noqa: E402
 
@@ -66,10 +67,9 @@ SWEEPS = {
               "α = {:g}°", "Wedge angle at 15 mm / 7 Hz (paper Fig 18)"),
 }
 
-MAP_AF = {"amplitude_mm": np.round(np.linspace(2, 40, 12), 3),
-          "frequency_hz": np.round(np.linspace(1, 15, 12), 3)}
-MAP_MA = {"mu": np.round(np.linspace(0.05, 0.5, 12), 4),
-          "alpha_deg": np.round(np.linspace(20, 70, 12), 3)}
+#: The two regime maps: studies of scripts/study (examples/*.toml), run by the same runner.
+MAPS = {"map_af": fw.ROOT / "examples" / "map_amplitude_frequency.toml",
+        "map_ma": fw.ROOT / "examples" / "map_friction_wedge_angle.toml"}
 
 
 def gamma_value(v: str) -> float:
@@ -124,19 +124,6 @@ def build_tasks():
         add(("fig09", float(psi)), {"excitation_amplitude": 0.015,
                                     "excitation_frequency": float(psi) * F0},
             with_series=False)
-    for A in MAP_AF["amplitude_mm"]:
-        for f in MAP_AF["frequency_hz"]:
-            add(("map_af", float(A), float(f)),
-                {"excitation_amplitude": float(A) * 1e-3, "excitation_frequency": float(f)},
-                with_series=False, samples=MAP_SAMPLES)
-    for mu in MAP_MA["mu"]:
-        for al in MAP_MA["alpha_deg"]:
-            add(("map_ma", float(mu), float(al)),
-                {"excitation_amplitude": 0.015, "excitation_frequency": 7.0,
-                 "friction_coefficient_wedge_side_frame": float(mu),
-                 "friction_coefficient_wedge_bolster": float(mu),
-                 "wedge_angle": float(al) * DEG},
-                with_series=False, samples=MAP_SAMPLES)
     calc = [(("calc", "table1"), "calculated", {"params": {"excitation_frequency": 5.0}}),
             (("calc", "gamma-4"), "calculated",
              {"params": {"side_frame_angle": -4 * DEG, "excitation_frequency": 5.0}})]
@@ -451,60 +438,27 @@ def fig_rk4(out, results):
     return stats
 
 
-MARKERS = {"peak": ("^", "peak"), "trough": ("v", "trough"), "both": ("D", "peak and trough"),
-           "permanent": ("s", "permanent")}
-
-
 def regime_map(out, name, results, xkey, xs, ykey, ys, xlabel, ylabel, title, keyfn):
-    Z = np.full((len(ys), len(xs)), np.nan)
-    rows = []
-    fig, ax = plt.subplots(figsize=(9, 7))
-    dx, dy = np.diff(xs).mean(), np.diff(ys).mean()
-    xe = np.concatenate([xs - dx / 2, [xs[-1] + dx / 2]])
-    ye = np.concatenate([ys - dy / 2, [ys[-1] + dy / 2]])
-    for i, yv in enumerate(ys):
-        for j, xv in enumerate(xs):
-            r = results[keyfn(xv, yv)]
-            rows.append([xv, yv] + [r.get(c) for c in SCALARS])
-            if "error" in r:
-                continue
-            Z[i, j] = r["stick_fraction"]
-    cmap = plt.get_cmap("viridis").copy()
-    cmap.set_bad("lightgrey")
-    pc = ax.pcolormesh(xe, ye, np.ma.masked_invalid(Z), cmap=cmap, vmin=0, vmax=1,
-                       shading="flat")
-    fig.colorbar(pc, ax=ax, label="fraction of a steady-state period spent stuck")
-    seen = set()
-    for yv in ys:
-        for xv in xs:
-            r = results[keyfn(xv, yv)]
-            if "error" in r:
-                ax.text(xv, yv, "n/a", ha="center", va="center", fontsize=6, color="k")
-                continue
-            if r["contact_lost"]:
-                ax.add_patch(plt.Rectangle((xv - dx / 2, yv - dy / 2), dx, dy, fill=False,
-                                           hatch="///", edgecolor="tab:red", lw=0))
-            if r["pattern"] in MARKERS:
-                m, lab = MARKERS[r["pattern"]]
-                ax.plot(xv, yv, m, color="white", mec="k", ms=7,
-                        label=lab if lab not in seen else None)
-                seen.add(lab)
-            if not r["converged"]:
-                ax.plot(xv, yv, "x", color="tab:red", ms=9, mew=2,
-                        label="not converged" if "nc" not in seen else None)
-                seen.add("nc")
-    handles, labels = ax.get_legend_handles_labels()
-    handles.append(Patch(facecolor="none", edgecolor="tab:red", hatch="///",
-                         label="contact lost in steady state"))
-    handles.append(Patch(color="lightgrey", label="n/a: rejected by the FMU"))
-    ax.legend(handles=handles, fontsize=8, loc="upper left", bbox_to_anchor=(0, -0.1), ncol=3)
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
-    ax.set_title(title, fontsize=10)
-    fig.tight_layout()
-    fig.savefig(out / f"{name}.png", dpi=110)
-    plt.close(fig)
+    """The map (study.regime_map, the one drawn by scripts/study too) and its CSV."""
+    st.regime_map(out / f"{name}.png", xs, ys, lambda x, y: results[keyfn(x, y)], xlabel,
+                  ylabel, title)
+    rows = [[xv, yv] + [results[keyfn(xv, yv)].get(c) for c in SCALARS]
+            for yv in ys for xv in xs]
     write_csv(out / f"{name}.csv", [xkey, ykey] + SCALARS, rows)
+
+
+def run_maps(client, results, out_studies=None):
+    """The regime maps as studies (resumable, in out/studies): their rows into ``results``
+    under ("steady", map, y, x) as fwsweep.steady_state gives them; returns the grids."""
+    grids = {}
+    for tag, path in MAPS.items():
+        study = st.Study.load(path)
+        df, _store, _n = st.run_study(study, client, out_studies, plots=False)
+        y, x = list(study.axes)
+        for r in st.row_dicts(df):
+            results[("steady", tag, float(r[y]), float(r[x]))] = r
+        grids[tag] = (sorted(df[x].unique().tolist()), sorted(df[y].unique().tolist()))
+    return grids
 
 
 def coefficients_csv(out, calc, calc_m4):
@@ -531,13 +485,21 @@ def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--processes", type=int, default=os.cpu_count() or 2)
     ap.add_argument("--out", type=Path, default=fw.ROOT / "docs" / "figures")
+    ap.add_argument("--studies", type=Path, default=fw.ROOT / "out" / "studies",
+                    help="where the maps' study results go (resumed from there)")
     args = ap.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    fw.runtime()  # extract the FMU once, before the workers fork
     tasks = build_tasks()
-    print(f"{len(tasks)} cases on {args.processes} processes", file=sys.stderr)
-    results = fw.run_tasks(tasks, processes=args.processes)
+    client = st.make_client(workers=args.processes, quiet=True)
+    try:
+        link = st.dashboard(client)
+        print(f"{len(tasks)} cases and two maps on {args.processes} Dask workers"
+              + (f" (dashboard {link})" if link else ""), file=sys.stderr)
+        results = st.run_tasks(tasks, client)
+        grids = run_maps(client, results, args.studies)
+    finally:
+        st.close_client(client)
     t_sim = time.perf_counter() - t0
     calc, calc_m4 = results[("calc", "table1")], results[("calc", "gamma-4")]
     print("plotting ...", file=sys.stderr)
@@ -546,13 +508,14 @@ def main(argv=None):
     fig11(args.out, results)
     sweep_figures(args.out, results)
     rk = fig_rk4(args.out, results)
+    (f_af, a_af), (al_ma, mu_ma) = grids["map_af"], grids["map_ma"]
     regime_map(args.out, "map_amplitude_frequency", results, "frequency_hz",
-               MAP_AF["frequency_hz"], "amplitude_mm", MAP_AF["amplitude_mm"],
+               f_af, "amplitude_mm", a_af,
                "excitation frequency f [Hz]", "excitation amplitude A [mm]",
                "Stick regime over amplitude × frequency (Table 1; steady state from rest)",
                lambda x, y: ("steady", "map_af", float(y), float(x)))
     regime_map(args.out, "map_friction_wedge_angle", results, "alpha_deg",
-               MAP_MA["alpha_deg"], "mu", MAP_MA["mu"], "wedge angle α [°]",
+               al_ma, "mu", mu_ma, "wedge angle α [°]",
                "friction coefficient μ (both faces)",
                "Stick regime over friction coefficient × wedge angle (15 mm, 7 Hz)",
                lambda x, y: ("steady", "map_ma", float(y), float(x)))

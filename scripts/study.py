@@ -44,8 +44,9 @@ import fwsweep as fw  # noqa: E402
 ROOT = fmudriver.ROOT
 #: Bumped whenever a metric's definition changes (it is part of the study hash).
 RESULTS_VERSION = 1
-UNITS = {None: 1.0, "SI": 1.0, "mm": 1e-3, "deg": math.pi / 180, "km/h": 1 / 3.6,
-         "percent": 1e-2}
+#: Units of an axis' values: their factor to the FMU's SI unit (SI names are labels only).
+UNITS = {None: 1.0, "mm": 1e-3, "deg": math.pi / 180, "km/h": 1 / 3.6, "percent": 1e-2,
+         **{u: 1.0 for u in ("SI", "1", "m", "Hz", "kg", "N/m", "N", "rad", "s", "m/s")}}
 KINDS = ("steady", "transient", "wagon")
 #: Columns of the parts that are not results (left out of results.parquet).
 BOOKKEEPING = ("run_seconds", "worker")
@@ -282,7 +283,9 @@ def _steady(params: dict, run: dict) -> dict:
                         tol=float(run["tol"]))
     r.pop("period", None)
     if "error" in r:
-        raise fw.FMUError(r.pop("error"))
+        exc = fw.FMUError(r.pop("error"))
+        exc.partial = r  # what is known without a run (frequency, a, psi, converged False)
+        raise exc
     return r
 
 
@@ -356,7 +359,7 @@ def run_point(kind: str, params: dict, run: dict, metrics) -> dict:
         got = RUNNERS[kind](params, run)
     except fw.FMUError as exc:
         row.update(status="refused", error=str(exc))
-        got = {}
+        got = getattr(exc, "partial", {})
     except Exception as exc:  # a run that fails is a row with its message, never lost
         msgs = getattr(exc, "fmu_messages", None)
         row.update(status="failed", error=f"{type(exc).__name__}: {exc}"

@@ -679,8 +679,7 @@ def regime_map(path, xs, ys, cell, xlabel, ylabel, title, metric="stick_fraction
             if r is None or r.get("error") or r.get(metric) is None:
                 continue
             Z[i, j] = r[metric]
-    cmap = plt.get_cmap("viridis").copy()
-    cmap.set_bad("lightgrey")
+    cmap = plt.get_cmap("viridis").with_extremes(bad="lightgrey")
     pc = ax.pcolormesh(xe, ye, np.ma.masked_invalid(Z), cmap=cmap, vmin=vmin, vmax=vmax,
                        shading="flat")
     fig.colorbar(pc, ax=ax, label=label)
@@ -827,6 +826,8 @@ def main(argv=None):
     ap.add_argument("--out", type=Path, default=ROOT / "out" / "studies",
                     help="where the study's directory goes (default: out/studies)")
     ap.add_argument("--batch", type=int, help="points per Dask task (default: automatic)")
+    ap.add_argument("--flush-seconds", type=float, default=5.0,
+                    help="write the finished runs at least this often (default 5 s)")
     ap.add_argument("--no-plots", action="store_true")
     args = ap.parse_args(argv)
     try:
@@ -845,7 +846,8 @@ def main(argv=None):
               file=sys.stderr)
         try:
             df, store, n_run = run_study(study, client, args.out, batch=args.batch,
-                                         plots=not args.no_plots)
+                                         plots=not args.no_plots,
+                                         flush_seconds=args.flush_seconds)
         except KeyboardInterrupt:
             print("\nstudy: interrupted; the finished runs are saved, run the same command "
                   "again to resume", file=sys.stderr)

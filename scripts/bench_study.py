@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import os
 import subprocess
 import sys
 import tempfile
@@ -86,6 +87,7 @@ def bare_transient(study: st.Study) -> float:
 
 
 def bare_steady(study: st.Study) -> float:
+    """fwsweep.steady_state over the study's points in a plain loop: seconds."""
     t0 = time.perf_counter()
     for point in study.points:
         fw.steady_state(study.parameters(point), samples=study.run["samples"],
@@ -121,10 +123,18 @@ class Cluster:
         st.close_client(self.client)
 
 
-def timed(fn, *args):
-    c0, t0 = time.process_time(), time.perf_counter()
-    fn(*args)
-    return time.perf_counter() - t0, time.process_time() - c0
+def timed(which: str):
+    """(wall, CPU) seconds of a bare loop (``transient`` or ``steady``) in a new process
+    without Dask (the driver holds the scheduler's thread, which would compete for the GIL)."""
+    code = ("import sys, time; sys.path.insert(0, %r); import bench_study as b; "
+            "s = b.transient_study() if %r == 'transient' else b.st.Study.load(b.STEADY); "
+            "f = b.bare_transient if %r == 'transient' else b.bare_steady; "
+            "b.fw.runtime(); c0, t0 = time.process_time(), time.perf_counter(); f(s); "
+            "print(time.perf_counter() - t0, time.process_time() - c0)"
+            % (str(Path(__file__).resolve().parent), which, which))
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout.split()
+    return float(out[-2]), float(out[-1])
 
 
 def best(pairs):
@@ -147,7 +157,8 @@ def main(argv=None):
     def report(what, config, wall_cpu, start=None, ref=None):
         wall, cpu = wall_cpu
         line = {"study": what, "config": config, "points": n, "wall_s": wall, "cpu_s": cpu,
-                "runs_per_second": n / wall, "cluster_start_s": start}
+                "runs_per_second": n / wall, "cluster_start_s": start,
+                "load_average_1min": os.getloadavg()[0]}
         if ref is not None:
             line["overhead_wall_percent"] = 100 * (wall / ref[0] - 1)
             line["overhead_cpu_percent"] = 100 * (cpu / ref[1] - 1)
@@ -156,16 +167,16 @@ def main(argv=None):
         rel = (f"; overhead {line['overhead_wall_percent']:+.1f} % wall, "
                f"{line['overhead_cpu_percent']:+.1f} % CPU" if ref is not None else "")
         print(f"{what:10s} {config:28s} {wall:7.2f} s wall {cpu:7.2f} s CPU "
-              f"{n / wall:6.1f} runs/s{extra}{rel}", flush=True)
+              f"{n / wall:6.1f} runs/s{extra}{rel} (load {os.getloadavg()[0]:.1f})", flush=True)
 
     print(f"400-point studies at {commit}, best of {args.repeat}", flush=True)
     one = Cluster(1, True)
     m = {"bare_t": [], "run_t": [], "bare_s": [], "run_s": []}
     try:
         for _ in range(args.repeat):  # interleaved, so that a load change hits both
-            m["bare_t"].append(timed(bare_transient, trans))
+            m["bare_t"].append(timed("transient"))
             m["run_t"].append(one.run(trans))
-            m["bare_s"].append(timed(bare_steady, steady))
+            m["bare_s"].append(timed("steady"))
             m["run_s"].append(one.run(steady))
     finally:
         one.close()
@@ -209,8 +220,8 @@ def main(argv=None):
                     fontsize=8)
         ax.invert_yaxis()
         ax.set_xlabel("runs per second (400-point studies; grey: without the runner)")
-        ax.set_title(f"Study runner on a shared 2-core machine at {commit} "
-                     f"(best of {args.repeat})", fontsize=10)
+        ax.set_title(f"Study runner on a shared 2-core machine at {commit} (best of "
+                     f"{args.repeat}; load average {os.getloadavg()[0]:.1f})", fontsize=10)
         ax.tick_params(axis="y", labelsize=8)
         fig.tight_layout()
         fig.savefig(args.png, dpi=110)

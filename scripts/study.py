@@ -456,6 +456,8 @@ def execute(fn, items, client, on_result, label="runs", progress=True, weight=le
     try:
         for fut, res in ac:
             it = futs[fut]
+            if fut.status == "error":  # as_completed gives (type, exception, traceback)
+                res = res[1] if isinstance(res, tuple) and len(res) == 3 else fut.exception()
             on_result(it, res)
             if bar is not None:
                 bar.update(weight(it) if weight else 1)

@@ -276,3 +276,29 @@ step = 1e-3
     assert f"{len(first.points) - len(done)} to run" in res.stderr
     df = pd.read_parquet(next((tmp_path / "o").glob("*/results.parquet")))
     check_against(df, first, reference)
+
+
+def test_tasks_that_die_become_lost_rows_and_run_again(monkeypatch, tmp_path, reference):
+    """A task that ends in an exception (as KilledWorker does after three dead workers) is
+    rows with status "lost" and the message, and the next resume runs exactly those."""
+    study = st.Study(with_refused(SPEC))
+    real = st.run_batch
+
+    def dying(kind, run, metrics, batch):
+        if any(pid in (3, 17) for pid, _ in batch):
+            raise RuntimeError("worker died")
+        return real(kind, run, metrics, batch)
+
+    c = st.make_client(workers=1, processes=False, quiet=True)
+    try:
+        monkeypatch.setattr(st, "run_batch", dying)
+        df, _store, n = st.run_study(study, c, tmp_path, batch=2, progress=False, plots=False)
+        lost = df.loc[df["status"] == "lost", "point_id"].tolist()
+        assert lost == [2, 3, 16, 17] and n == len(study.points)
+        assert df.loc[df["status"] == "lost", "error"].str.contains("worker died").all()
+        monkeypatch.setattr(st, "run_batch", real)
+        df, _store, n = st.run_study(study, c, tmp_path, batch=2, progress=False, plots=False)
+        assert n == 4
+    finally:
+        st.close_client(c)
+    check_against(df, study, reference)

@@ -32,12 +32,19 @@ import fmudriver
 ROOT = Path(__file__).resolve().parents[1]
 FMU_PATH = fmudriver.fmu_path("FrictionWedge")
 
-def _parameter_defaults() -> dict:
+def _parameter_defaults(xml_text: str | None = None) -> dict:
     """Start values of the Real parameters, read from the committed modelDescription.xml (the
-    FMU's single source of truth): Table 1 of Lyu et al. (2021) and the default excitation."""
+    FMU's single source of truth; or from ``xml_text``, e.g. an FMU's own): Table 1 of Lyu et
+    al. (2021) and the default excitation. Empty when there is neither (a remote study worker
+    before it got its FMU, see use_fmu)."""
     import xml.etree.ElementTree as ET
 
-    root = ET.parse(ROOT / "modelDescription" / "modelDescription.xml").getroot()
+    if xml_text is None:
+        path = ROOT / "modelDescription" / "modelDescription.xml"
+        if not path.is_file():
+            return {}
+        xml_text = path.read_text()
+    root = ET.fromstring(xml_text)
     out = {}
     for v in root.iter("ScalarVariable"):
         real = v.find("Real")
@@ -114,6 +121,11 @@ def use_fmu(path) -> None:
             return
         FMU_PATH = Path(path)
         _RT = None
+        if not TABLE1:  # a worker without the repository: the defaults of the FMU itself
+            import zipfile
+
+            with zipfile.ZipFile(FMU_PATH) as z:
+                TABLE1.update(_parameter_defaults(z.read("modelDescription.xml").decode()))
     for slave in getattr(_LOCAL, "free", []):
         slave.close()
     _LOCAL.free = []

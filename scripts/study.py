@@ -243,18 +243,26 @@ def _worker_plugin_base():
 
 
 class FMUCopies(_worker_plugin_base()):
-    """Dask worker plugin: every worker gets the study's FMUs (their bytes) once, writes them
-    to its local directory and runs its cases with them (fwsweep.use_fmu), so that a cluster
+    """Dask worker plugin: every worker gets the study's FMUs (their bytes) once and runs its
+    cases with them (fwsweep.use_fmu): from the driver's paths when it sees the same files
+    there (same machine), else from copies written to its local directory, so that a cluster
     needs no shared file system."""
 
     name = "friction-wedge-fmus"
 
     def __init__(self, fmus: dict):
+        self.paths = {ident: str(p) for ident, p in fmus.items()}
+        self.digests = {ident: fmu_digest(p) for ident, p in fmus.items()}
         self.blobs = {ident: Path(p).read_bytes() for ident, p in fmus.items()}
-        self.digest = hashlib.sha256(b"".join(self.blobs[k] for k in sorted(self.blobs))
-                                     ).hexdigest()[:16]
+        self.digest = hashlib.sha256("".join(self.digests[k] for k in sorted(self.digests))
+                                     .encode()).hexdigest()[:16]
 
     def setup(self, worker=None):
+        dirs = {str(Path(p).parent) for p in self.paths.values()}
+        if len(dirs) == 1 and all(Path(p).is_file() and fmu_digest(p) == self.digests[k]
+                                  for k, p in self.paths.items()):
+            install_fmus(dirs.pop())  # the driver's own files (same machine, unchanged)
+            return
         base = Path(getattr(worker, "local_directory", None) or os.getcwd())
         d = base / f"fmus-{self.digest}"
         d.mkdir(parents=True, exist_ok=True)
@@ -403,6 +411,7 @@ def make_client(scheduler: str | None = None, workers: int | None = None,
     process. The scripts are uploaded to a remote cluster's workers."""
     import logging
 
+    import dask
     from distributed import Client, LocalCluster
 
     if scheduler:
@@ -414,6 +423,9 @@ def make_client(scheduler: str | None = None, workers: int | None = None,
     if quiet:
         logging.getLogger("distributed").setLevel(logging.ERROR)
     n = workers or os.cpu_count() or 1
+    # The workers' statistical profiler samples the running thread's stack every 10 ms; on
+    # these Python-heavy runs it cost 3-15 % of a worker's CPU (docs/studies.md §8).
+    dask.config.set({"distributed.worker.profile.enabled": False})
     cluster = LocalCluster(n_workers=n, threads_per_worker=threads_per_worker,
                            processes=processes, dashboard_address=":0",
                            silence_logs=logging.ERROR if quiet else logging.WARNING)

@@ -302,3 +302,26 @@ def test_tasks_that_die_become_lost_rows_and_run_again(monkeypatch, tmp_path, re
     finally:
         st.close_client(c)
     check_against(df, study, reference)
+
+
+def test_a_worker_without_the_files_runs_from_its_copies(fmu_path, tmp_path):
+    """FMUCopies on a worker that does not see the driver's FMU (another machine): it writes
+    the copy to its local directory and its cases run from there, with the same results."""
+    case = {"excitation_amplitude": 0.015, "excitation_frequency": 7.0}
+    here = fw.steady_state(case, samples=100)
+    plugin = st.FMUCopies({"FrictionWedge": fmu_path})
+    plugin.paths = {"FrictionWedge": str(tmp_path / "elsewhere" / "FrictionWedge.fmu")}
+
+    class Worker:
+        local_directory = str(tmp_path / "worker")
+
+    try:
+        plugin.setup(Worker())
+        assert Path(fw.FMU_PATH).parent.parent == tmp_path / "worker"
+        assert Path(fw.FMU_PATH).read_bytes() == Path(fmu_path).read_bytes()
+        there = fw.steady_state(case, samples=100)
+    finally:
+        fw.use_fmu(fmu_path)
+    assert Path(fw.FMU_PATH) == Path(fmu_path)
+    for k in ("stick_fraction", "mean", "rms", "periods", "friction_energy_per_period"):
+        assert there[k] == here[k]

@@ -106,6 +106,9 @@ def _axis_values(name: str, ax: dict, rng_draws: dict) -> list | None:
         a, b, n = ax["linspace"]
         vals = np.linspace(float(a), float(b), int(n))
     elif k == "values":
+        if all(isinstance(v, int) and not isinstance(v, bool) for v in ax["values"]) \
+                and "round" not in ax and ax.get("unit") in (None, "1"):
+            return [int(v) for v in ax["values"]]  # an Integer variable (track class, seed)
         vals = np.asarray(ax["values"], dtype=float)
     else:
         rng_draws[name] = (k, [float(x) for x in ax[k]])
@@ -330,6 +333,11 @@ def _wagon(params: dict, run: dict) -> dict:
             raise fw.FMUError(f"wagon parameter {key!r}: write car.<name>, suspension.<name> "
                               "or track.<name>")
         parts[group][name] = val
+    # The suspension's parameters checked first in a captured instance: a refusal is then an
+    # FMUError with the FMU's message (the wagon's own instances print their messages).
+    with fw.instance({**v.loaded_suspension(parts["car"], parts["suspension"]),
+                      "excitation_source": 1}):
+        pass
     try:
         w = v.Wagon(fmus=_WAGON_FMUS["fmus"], car=parts["car"], susp=parts["suspension"],
                     track=parts["track"])

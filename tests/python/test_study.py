@@ -325,3 +325,30 @@ def test_a_worker_without_the_files_runs_from_its_copies(fmu_path, tmp_path):
     assert Path(fw.FMU_PATH) == Path(fmu_path)
     for k in ("stick_fraction", "mean", "rms", "periods", "friction_energy_per_period"):
         assert there[k] == here[k]
+
+
+def test_wagon_runs_route_their_parameters(tmp_path):
+    """A wagon study's axes reach the wagon's dictionaries (track.speed in km/h, the Integer
+    track class, a suspension parameter): its metrics are those of vehicle.simulate with the
+    same dictionaries; a suspension the FMU refuses is a row with the FMU's message."""
+    import vehicle as v
+
+    spec = {"vary": {"speed": {"set": "track.speed", "values": [40, 80], "unit": "km/h"},
+                     "mass": {"set": "suspension.wedge_mass", "values": [12.0, -1.0]}},
+            "fixed": {"track.track_class": 5},
+            "run": {"kind": "wagon", "stop_time": 0.05, "step": 1e-3}}
+    study = st.Study(spec)
+    c = st.make_client(workers=1, processes=False, quiet=True)
+    try:
+        df, _s, _n = st.run_study(study, c, tmp_path, progress=False, plots=False)
+    finally:
+        st.close_client(c)
+    rows = st.row_dicts(df)
+    assert [r["status"] for r in rows] == ["ok", "refused", "ok", "refused"]
+    assert "wedge_mass" in rows[1]["error"]
+    for r in (rows[0], rows[2]):
+        ref = v.simulate(0.05, 1e-3, "gauss-seidel",
+                         track={**v.TRACK, "speed": r["speed"] / 3.6, "track_class": 5})
+        acc = np.asarray(ref["car.front_acceleration"])
+        assert r["rms_front_acceleration"] == float(np.sqrt(np.mean(acc ** 2)))
+        assert r["stick_count"] == sum(int(ref[f"{s}.stick_count"][-1]) for s in v.SHORT)

@@ -47,6 +47,8 @@ RESULTS_VERSION = 1
 #: Units of an axis' values: their factor to the FMU's SI unit (SI names are labels only).
 UNITS = {None: 1.0, "mm": 1e-3, "deg": math.pi / 180, "km/h": 1 / 3.6, "percent": 1e-2,
          **{u: 1.0 for u in ("SI", "1", "m", "Hz", "kg", "N/m", "N", "rad", "s", "m/s")}}
+#: Units converted by a division instead (km/h: v / 3.6 is the correctly rounded m/s).
+DIVISORS = {"km/h": 3.6}
 KINDS = ("steady", "transient", "wagon")
 #: Columns of the parts that are not results (left out of results.parquet).
 BOOKKEEPING = ("run_seconds", "worker")
@@ -198,9 +200,11 @@ class Study:
         targets (``set``; default: the variable named like the axis)."""
         p = dict(self.fixed)
         for axis, v in point.items():
-            scale = UNITS[self.axes[axis].get("unit")]
+            unit = self.axes[axis].get("unit")
+            scale = UNITS[unit]
             for t in self.targets(axis):
-                p[t] = v * scale if scale != 1.0 else v
+                p[t] = (v / DIVISORS[unit] if unit in DIVISORS
+                        else v * scale if scale != 1.0 else v)
         return p
 
     def fmu_paths(self, fmu_dir=None) -> dict:

@@ -333,7 +333,7 @@ def test_wagon_runs_route_their_parameters(tmp_path):
     same dictionaries; a suspension the FMU refuses is a row with the FMU's message."""
     import vehicle as v
 
-    spec = {"vary": {"speed": {"set": "track.speed", "values": [40, 80], "unit": "km/h"},
+    spec = {"vary": {"speed": {"set": "track.speed", "values": [35, 80], "unit": "km/h"},
                      "mass": {"set": "suspension.wedge_mass", "values": [12.0, -1.0]}},
             "fixed": {"track.track_class": 5},
             "run": {"kind": "wagon", "stop_time": 0.05, "step": 1e-3}}

@@ -415,6 +415,18 @@ def call_task(task):
 
 # -- the cluster ---------------------------------------------------------------------------------
 
+#: Dask settings of the LocalCluster (docs/studies.md §6): no statistical profiler (it samples
+#: the running thread's stack every 10 ms: 3-15 % of a worker's CPU on these Python-heavy
+#: runs), and the event-loop tick, system and memory monitors once a second instead of every
+#: 20/500/100 ms (an idle cluster then costs about 1 % of a core instead of 5 %).
+QUIET_CLUSTER = {
+    "distributed.worker.profile.enabled": False,
+    "distributed.admin.tick.interval": "1s",
+    "distributed.admin.system-monitor.interval": "1s",
+    "distributed.worker.memory.monitor-interval": "1s",
+}
+
+
 def make_client(scheduler: str | None = None, workers: int | None = None,
                 threads_per_worker: int = 1, processes: bool = True, quiet: bool = False):
     """A dask.distributed Client: of the cluster at ``scheduler`` (tcp://host:8786), else of
@@ -435,9 +447,7 @@ def make_client(scheduler: str | None = None, workers: int | None = None,
     if quiet:
         logging.getLogger("distributed").setLevel(logging.ERROR)
     n = workers or os.cpu_count() or 1
-    # The workers' statistical profiler samples the running thread's stack every 10 ms; on
-    # these Python-heavy runs it cost 3-15 % of a worker's CPU (docs/studies.md §8).
-    dask.config.set({"distributed.worker.profile.enabled": False})
+    dask.config.set(QUIET_CLUSTER)
     cluster = LocalCluster(n_workers=n, threads_per_worker=threads_per_worker,
                            processes=processes, dashboard_address=":0",
                            silence_logs=logging.ERROR if quiet else logging.WARNING)

@@ -527,10 +527,15 @@ def _frame(rows, study: Study):
     cols = {"point_id": "int64", "status": "string", "error": "string",
             **{m: METRICS[study.kind][m] for m in study.metrics},
             "run_seconds": "float64", "worker": "string"}
-    df = pd.DataFrame(rows, columns=list(cols))
+    nan = float("nan")
+    data = {}
     for c, ty in cols.items():
-        df[c] = df[c].astype(ty) if ty != "float64" else pd.to_numeric(df[c]).astype(ty)
-    return df
+        vals = [r.get(c) for r in rows]
+        if ty == "float64":
+            data[c] = np.array([nan if v is None else v for v in vals], dtype=np.float64)
+        else:
+            data[c] = pd.array(vals, dtype=ty)
+    return pd.DataFrame(data)
 
 
 class Store:

@@ -697,7 +697,8 @@ PATTERN_MARKERS = {"peak": ("^", "peak"), "trough": ("v", "trough"),
 
 
 def regime_map(path, xs, ys, cell, xlabel, ylabel, title, metric="stick_fraction",
-               label="fraction of a steady-state period spent stuck", vmin=0.0, vmax=1.0):
+               label="fraction of a steady-state period spent stuck", vmin=0.0, vmax=1.0,
+               contact_label="contact lost in steady state"):
     """A 2-D map: ``cell(x, y)`` gives the row (dict) of a grid point; colour = ``metric``,
     hatched where ``contact_lost``, the stick pattern as a marker, a red cross where the
     steady state did not converge, "n/a" where the FMU refused (a row with "error")."""
@@ -745,7 +746,7 @@ def regime_map(path, xs, ys, cell, xlabel, ylabel, title, metric="stick_fraction
                 seen.add("nc")
     handles, _labels = ax.get_legend_handles_labels()
     handles.append(Patch(facecolor="none", edgecolor="tab:red", hatch="///",
-                         label="contact lost in steady state"))
+                         label=contact_label))
     handles.append(Patch(color="lightgrey", label="n/a: rejected by the FMU"))
     ax.legend(handles=handles, fontsize=8, loc="upper left", bbox_to_anchor=(0, -0.1), ncol=3)
     ax.set_xlabel(xlabel)
@@ -819,7 +820,9 @@ def plot_study(study: Study, df, where: Path) -> list[Path]:
     ys = sorted({k[1] for k in cells})
     regime_map(path, xs, ys, lambda xv, yv: _aggregate(cells[(xv, yv)]) if (xv, yv) in cells
                else None, axis_label(study, x), axis_label(study, y), title, metric=metric,
-               label=metric, vmin=lim[0], vmax=lim[1])
+               label=metric, vmin=lim[0], vmax=lim[1],
+               contact_label="contact lost in steady state" if study.kind == "steady"
+               else "contact lost")
     return [path]
 
 

@@ -238,7 +238,10 @@ impl FrictionWedge {
                 self.settings.inputs.clear_derivatives();
                 self.update_steady_inputs();
             }
-            self.outputs = OnceCell::new();
+            // (Only when read: resetting an empty cell would still copy a whole one.)
+            if self.outputs.get().is_some() {
+                self.outputs = OnceCell::new();
+            }
         }
         Some(done)
     }

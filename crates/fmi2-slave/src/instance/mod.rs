@@ -102,18 +102,25 @@ impl<M: Fmi2Model> Instance<M> {
     }
 
     /// Checks that the instance was instantiated for `interface`.
+    #[inline]
     fn interface_is(&self, interface: Interface, function: &str) -> Call {
         if self.interface == interface {
             return Ok(());
         }
-        Err(self.error(
+        Err(self.refuse_interface(interface, function))
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn refuse_interface(&self, interface: Interface, function: &str) -> Status {
+        self.error(
             function,
             &format!(
                 "{function} is a {} function; this instance is {}",
                 interface_name(interface),
                 interface_name(self.interface)
             ),
-        ))
+        )
     }
 
     /// After a successful initialization (and before termination).

@@ -114,6 +114,56 @@ def test_cvode_at_1e_10_matches_the_exact_co_simulation(case):
     assert me["stick_count"][-1] == cs["stick_count"][-1]
 
 
+#: External excitation: a square wave of side-frame acceleration, ±A every HALF steps of 1 ms.
+SQUARE_A, HALF = 20.0, 70
+
+
+def square(k):
+    """The square wave's value over grid step ``k``."""
+    return SQUARE_A if (k // HALF) % 2 == 0 else -SQUARE_A
+
+
+def test_cvode_matches_co_simulation_under_external_inputs():
+    """excitation_source = 1: the side frame's acceleration a square wave (fmpy applies it as
+    an input with events at the switches; the CS host sets it before each step)."""
+    values = {"excitation_source": 1}
+    unzipdir = fmudriver.extract(FMU).unzipdir
+    with Slave(unzipdir, logging_on=True) as s:
+        s.init(**values)
+        cs = s.run(STOP, GRID, record=["bolster_displacement", "stick_count", "sticking"],
+                   before_step=lambda sl, t: sl.set(side_frame_acceleration=square(round(t / GRID))))
+        logged = [(t, a, b) for t, a, b, _, _ in s.events()]
+    # A switch the stick rule decides when an input is set (at rest) is not a logged event: it
+    # happens at the step's start, where the recorded `sticking` turns with no event inside.
+    switches = list(logged)
+    for k in range(1, len(cs["time"])):
+        t0, t1 = cs["time"][k - 1], cs["time"][k]
+        turned = cs["sticking"][k] != cs["sticking"][k - 1]
+        if turned and not any(t0 < t <= t1 for t, _, _ in logged):
+            into = "stick" if cs["sticking"][k] else "slide"
+            switches.append((t0, "slide" if into == "stick" else "stick", into))
+    cs_sticks = stick_intervals(sorted(switches), STOP)
+    n = int(round(STOP / GRID))
+    rows = [(0.0, square(0))]
+    for k in range(HALF, n, HALF):
+        rows += [(k * GRID, square(k - 1)), (k * GRID, square(k))]
+    rows.append((STOP, square(n - 1)))
+    signals = np.array(rows, dtype=[("time", np.double), ("side_frame_acceleration", np.double)])
+    me = simulate_fmu(str(FMU), fmi_type="ModelExchange", solver="CVode",
+                      relative_tolerance=1e-10, stop_time=STOP, output_interval=GRID,
+                      start_values=values, input=signals, record_events=True,
+                      output=["bolster_displacement", "sticking", "stick_count"])
+    worst = float(np.max(np.abs(on_grid(me, cs["time"]) - cs["bolster_displacement"])))
+    me_sticks = me_stick_intervals(me, STOP)
+    print(f"external square wave: max |dY_b| = {worst:.2e} m, {len(cs_sticks)} stick intervals")
+    assert worst <= 1e-7
+    assert len(me_sticks) == len(cs_sticks) > 0
+    shifts = [max(abs(a[0] - b[0]), abs(a[1] - b[1])) for a, b in zip(me_sticks, cs_sticks)]
+    print(f"external square wave: worst stick start/end shift {max(shifts):.2e} s")
+    assert max(shifts) <= 1e-6
+    assert me["stick_count"][-1] == cs["stick_count"][-1]
+
+
 def test_euler_converges_at_first_order():
     stop = 0.5
     cs, _ = cs_run({}, stop=stop)

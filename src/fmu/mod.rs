@@ -225,11 +225,9 @@ impl FrictionWedge {
             }
             Some(inputs)
         };
-        let done = sim.try_grid_advance(t0 + h, |state| {
-            state
-                .check_bounded()
-                .map_err(|e| format!("the step is refused: {}", e.message))
-        })?;
+        let done = sim
+            .try_grid_advance(t0 + h)?
+            .map_err(|e| format!("the step is refused: {}", e.message));
         if done.is_ok() {
             if let Some(inputs) = inputs {
                 // The same functions: this only moves their reference time.

@@ -27,6 +27,28 @@ impl DirectForm {
         constant: None,
     };
 
+    /// Bounds of |Y_b| and |Ẏ_b| over local times `0 ≤ s ≤ limit` (the triangle inequality on
+    /// the harmonic terms and the particular polynomial; infinite for an unbounded span).
+    pub(crate) fn magnitude_bounds(&self, limit: f64) -> (f64, f64) {
+        let [(a1, cc), (b1, dd)] = self.cos_sin;
+        let (w, nu) = self.rates;
+        let l = limit.max(0.0);
+        let (yp, vp) = match self.constant {
+            Some((y, v)) => (y.abs(), v.abs()),
+            None => {
+                let [q0, q1, q2, q3] = self.particular.map(f64::abs);
+                (
+                    q0 + l * (q1 + l * (q2 + l * q3)),
+                    q1 + l * (2.0 * q2 + 3.0 * l * q3),
+                )
+            }
+        };
+        (
+            a1.abs() + b1.abs() + cc.abs() + dd.abs() + yp,
+            w.abs() * (a1.abs() + b1.abs()) + nu.abs() * (cc.abs() + dd.abs()) + vp,
+        )
+    }
+
     /// Position and velocity at `s` when the cache's angles advance to `s` by rotation
     /// (else `None`, nothing changed): the arithmetic of [`SlideSegment::state_cached`].
     #[inline(always)]

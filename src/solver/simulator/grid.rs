@@ -29,6 +29,9 @@ pub(super) struct Grid {
     pub(super) form: DirectForm,
     /// The rotation cache's step tolerance for a direct form (-1 otherwise: no rotation).
     pub(super) tolerance: f64,
+    /// Every state a grid step can reach keeps the state's bound (`SolverState::check_bounded`)
+    /// with a margin of 2: a grid step then needs neither the check nor its undo.
+    pub(super) bounded: bool,
 }
 
 impl Grid {
@@ -39,6 +42,7 @@ impl Grid {
         kind: GridKind::Stick,
         form: DirectForm::ZERO,
         tolerance: -1.0,
+        bounded: false,
     };
 
     /// Disarms (the rest is not read until armed again).
@@ -87,20 +91,49 @@ impl GridUndo {
 impl Simulator {
     /// The grid path of [`Simulator::advance_to`] as a transaction: when `t_end` is within the
     /// certified horizon of the cached closed form (no event, no period boundary, nothing to
-    /// integrate), advances there and keeps the step if `accept` takes the new state, else
-    /// puts everything back as it was. `None`, with nothing done, off the grid path.
+    /// integrate), advances there and keeps the step if the new state is within its bound
+    /// (`SolverState::check_bounded`), else puts everything back as it was. Where arming
+    /// certified the bound for the whole span ([`Grid::bounded`]) the step is taken without
+    /// the check. `None`, with nothing done, off the grid path.
     #[inline(always)]
-    pub fn try_grid_advance<E>(
-        &mut self,
-        t_end: f64,
-        accept: impl FnOnce(&SolverState) -> Result<(), E>,
-    ) -> Option<Result<(), E>> {
+    pub fn try_grid_advance(&mut self, t_end: f64) -> Option<Result<(), ModelError>> {
         if !(t_end >= self.state.time && t_end - self.grid.anchor <= self.grid.limit) {
             return None;
         }
+        if self.grid.bounded {
+            self.grid_step(t_end);
+            return Some(Ok(()));
+        }
         let undo = GridUndo::of(self);
         self.grid_step(t_end);
-        Some(accept(&self.state).inspect_err(|_| undo.apply(self)))
+        Some(self.state.check_bounded().inspect_err(|_| undo.apply(self)))
+    }
+
+    /// Whether every state a grid step can reach from now to local time `limit` stays within
+    /// half the state's bound: the time and its span from the inputs' reference time at the
+    /// span's end, and for a slide Y_b and Ẏ_b by the direct form's magnitude bounds (the
+    /// general form is not bounded here). The other quantities a grid step leaves as they are.
+    pub(super) fn grid_span_bounded(
+        &self,
+        kind: GridKind,
+        form: &DirectForm,
+        anchor: f64,
+        limit: f64,
+    ) -> bool {
+        let half = limits::MAX_STATE / 2.0;
+        let t_end = anchor + limit;
+        let span = (t_end - self.state.inputs.reference_time).abs();
+        if !(t_end.abs() <= half && span <= limits::MAX_INPUT_SPAN / 2.0) {
+            return false;
+        }
+        match kind {
+            GridKind::Stick => true,
+            GridKind::General => false,
+            GridKind::Direct => {
+                let (y, v) = form.magnitude_bounds(limit);
+                y <= half && v <= half
+            }
+        }
     }
 
     /// The common case on a fine grid (see [`Grid`]): `t_end` within the certified horizon of
@@ -227,6 +260,7 @@ impl Simulator {
                 }
             };
         }
+        let bounded = self.grid_span_bounded(kind, &form, anchor, limit);
         self.grid = Grid {
             limit,
             anchor,
@@ -234,6 +268,7 @@ impl Simulator {
             kind,
             form,
             tolerance,
+            bounded,
         };
     }
 

@@ -136,3 +136,43 @@ fn a_statistics_mark_that_does_not_fit_the_mode_is_refused() -> Result<(), Model
     assert_eq!(*sim.state(), before);
     Ok(())
 }
+
+/// The grid path skips the state's bound check only where arming certified it for the whole
+/// span: at the paper's case, and not for a motion whose amplitude reaches half the bound
+/// (there a grid step is still checked and undone when it fails).
+#[test]
+fn a_grid_span_is_certified_bounded_only_within_half_the_state_bound() -> Result<(), ModelError> {
+    let opts = SolverOptions::default();
+    let mut sim = Simulator::new(Parameters::default(), Excitation::default(), opts, 0.0, 0.0)?;
+    let mut seen = (0, 0);
+    for k in 1..=300 {
+        sim.advance_to(k as f64 * 1e-3, &mut |_| {})?;
+        if sim.grid.limit > f64::NEG_INFINITY {
+            seen.0 += 1;
+            seen.1 += usize::from(sim.grid.bounded);
+        }
+    }
+    assert!(
+        seen.0 > 100 && seen.1 == seen.0,
+        "armed {} times, bounded {}",
+        seen.0,
+        seen.1
+    );
+    // A slide whose direct form reaches beyond half the bound, or a span whose end time does,
+    // keeps the check.
+    let dir = SlidingDirection::Up;
+    let (r, _, _) = sim.mode_forcing(dir, 0.0);
+    let f = sim.coefficients.mode(dir).f;
+    let form = |y0: f64| SlideSegment::new(f, r, y0, 0.1).direct_form();
+    let (Some(small), Some(big)) = (form(1e-3), form(0.75 * limits::MAX_STATE)) else {
+        return Err(ModelError::other(
+            "test",
+            "no direct form at the paper's parameters",
+        ));
+    };
+    assert!(sim.grid_span_bounded(GridKind::Direct, &small, 0.0, 1.0));
+    assert!(!sim.grid_span_bounded(GridKind::Direct, &big, 0.0, 1.0));
+    assert!(!sim.grid_span_bounded(GridKind::Stick, &small, 0.0, limits::MAX_STATE));
+    assert!(!sim.grid_span_bounded(GridKind::General, &small, 0.0, 1.0));
+    Ok(())
+}

@@ -16,6 +16,10 @@ pub const ME_INDICATORS: usize = 10;
 /// value within this of its zero by its slope is taken as zero.
 pub const ME_EVENT_TIME_TOLERANCE: f64 = 1e-9;
 
+/// The largest count of completed periods the event iteration sets at once: 2^53, counted
+/// exactly in an f64.
+const MAX_EXACT_PERIODS: f64 = 9_007_199_254_740_992.0;
+
 /// True when the function with the Taylor jet `j` (value, first and second derivatives) is
 /// negative just after now, a value within [`ME_EVENT_TIME_TOLERANCE`] of its zero counting
 /// as zero (the host located the event to its own tolerance).
@@ -175,8 +179,30 @@ impl Simulator {
     /// A second call at the same instant finds nothing to do.
     pub fn me_update(&mut self) -> MeUpdate {
         let mut u = MeUpdate::default();
+        // A jump of the host's time may cross many periods (fmi2SetTime(1e9) crosses 7e9 at
+        // 7 Hz): all but the last two are counted at once (their period integrals are those
+        // of now, as if counted one by one), at most 2^53 (an exact count); the last ones
+        // one by one, a bounded number of rounds (at a time so large that a period does not
+        // change it, the boundary never passes and the statistics stop, as in Co-Simulation).
+        if self
+            .next_period_boundary()
+            .is_some_and(|tp| tp <= self.state.time + ME_EVENT_TIME_TOLERANCE)
+        {
+            let s = &mut self.state;
+            let crossed = ((s.time - s.start_time) * self.excitation.frequency - 2.0).floor();
+            if crossed > s.completed_periods as f64 {
+                let n = crossed.min(MAX_EXACT_PERIODS) as u64;
+                u.periods += n - s.completed_periods;
+                s.completed_periods = n;
+                s.period_integral_displacement = s.integral_displacement;
+                s.period_integral_displacement_squared = s.integral_displacement_squared;
+            }
+        }
         // A host reaches the time event to its rounding: within the tolerance counts.
-        while let Some(tp) = self.next_period_boundary() {
+        for _ in 0..8 {
+            let Some(tp) = self.next_period_boundary() else {
+                break;
+            };
             if tp > self.state.time + ME_EVENT_TIME_TOLERANCE {
                 break;
             }
@@ -218,6 +244,7 @@ impl Simulator {
     /// rate).
     pub fn me_next_event_time(&self) -> Option<f64> {
         self.next_period_boundary()
+            .filter(|&tp| tp > self.state.time)
     }
 
     /// Nominal magnitudes of the continuous states: the excitation amplitude (or the static

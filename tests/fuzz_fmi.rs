@@ -1,10 +1,11 @@
 //! Random call sequences over the C ABI of the three BUILT FMUs (FrictionWedge, CarBody,
-//! TrackIrregularity): every one of the 34 fmi2 functions, valid and invalid arguments
+//! TrackIrregularity): every one of the 44 fmi2 functions (Model Exchange instances of
+//! FrictionWedge with their own call sequences), valid and invalid arguments
 //! (extreme Reals, unknown or wrongly typed value references, NULL arrays, wrong
 //! communication points, bad log categories, freed/foreign/damaged FMU states, several
 //! instances, a second model in the same process), checked after every call against a model
-//! of the FMI 2.0 Co-Simulation state machine as these FMUs implement it. The properties are
-//! listed in tests/fuzz/exec.rs (P1..P10).
+//! of the FMI 2.0 state machine (Co-Simulation and Model Exchange) as these FMUs implement it.
+//! The properties are listed in tests/fuzz/exec.rs (P1..P11).
 //!
 //! proptest generates the sequences (`Vec<Call>`, seeded, so a run is replayable) and shrinks
 //! the first failing sequence of every new finding (FMU, property, function) to a minimal one,
@@ -342,6 +343,42 @@ fn histogram_line(h: &Histogram, function: &'static str) -> String {
     )
 }
 
+/// The ten Model Exchange functions.
+const ME_FUNCTIONS: [&str; 10] = [
+    "fmi2EnterEventMode",
+    "fmi2NewDiscreteStates",
+    "fmi2EnterContinuousTimeMode",
+    "fmi2CompletedIntegratorStep",
+    "fmi2SetTime",
+    "fmi2SetContinuousStates",
+    "fmi2GetDerivatives",
+    "fmi2GetEventIndicators",
+    "fmi2GetContinuousStates",
+    "fmi2GetNominalsOfContinuousStates",
+];
+
+/// The Model Exchange part of the coverage of the FMU under test: instances, calls of the
+/// ten functions (OK/Warning and refused), the ones of the event iteration and the states.
+fn model_exchange_line(h: &Histogram) -> String {
+    let c = |f: &'static str| h.get(&(0, f)).map(|t| t.statuses).unwrap_or_default();
+    let (mut total, mut accepted) = (0u64, 0u64);
+    for f in ME_FUNCTIONS {
+        let s = c(f);
+        total += s.iter().sum::<u64>();
+        accepted += s[0] + s[1];
+    }
+    let inst = c("fmi2Instantiate[fmuType=fmi2ModelExchange]");
+    format!(
+        "Model Exchange: {} instances ({} refused), {total} calls of the 10 ME functions \
+         ({accepted} OK/Warning); {}; {}; {}",
+        inst[0],
+        inst[3],
+        histogram_line(h, "fmi2NewDiscreteStates"),
+        histogram_line(h, "fmi2SetContinuousStates"),
+        histogram_line(h, "fmi2CompletedIntegratorStep"),
+    )
+}
+
 /// The functions of the FMU under test that took the most time in total.
 fn slowest(h: &Histogram) -> String {
     let mut v: Vec<_> = h.iter().filter(|((k, _), _)| *k == 0).collect();
@@ -454,7 +491,7 @@ fn random_call_sequences_keep_the_fmi_contract() {
         let h = &st.histogram;
         coverage.push(format!(
             "  {} (+ {} in the same process): {} sequences ({} cut short by the time budget, \
-             {} hanging), {} calls, {:.1} s (in calls: {}); {}; {}; {}",
+             {} hanging), {} calls, {:.1} s (in calls: {}); {}; {}; {}; {}",
             FMUS[i],
             FMUS[(i + 1) % FMUS.len()],
             st.sequences,
@@ -466,6 +503,7 @@ fn random_call_sequences_keep_the_fmi_contract() {
             histogram_line(h, "fmi2Instantiate"),
             histogram_line(h, "fmi2ExitInitializationMode"),
             histogram_line(h, "fmi2DoStep"),
+            model_exchange_line(h),
         ));
     }
     for r in g.reports.values() {

@@ -9,8 +9,10 @@
 //! This file holds the vocabulary (the calls and their argument selectors); the value pools
 //! and the proptest strategies are in `strategies`.
 
+mod model_exchange;
 mod strategies;
 
+pub use model_exchange::{Len, MeCall, StatesSel, TimeSel};
 pub use strategies::sequence;
 
 /// Which of the two FMUs of a sequence a call goes to.
@@ -425,6 +427,12 @@ pub enum Call {
         kind: i32,
         null_value: bool,
     },
+    /// One of the ten Model Exchange functions.
+    Me {
+        lib: Lib,
+        t: Target,
+        call: MeCall,
+    },
 }
 
 impl Call {
@@ -465,6 +473,7 @@ impl Call {
             Call::GetIntegerStatus { .. } => "fmi2GetIntegerStatus",
             Call::GetBooleanStatus { .. } => "fmi2GetBooleanStatus",
             Call::GetStringStatus { .. } => "fmi2GetStringStatus",
+            Call::Me { call, .. } => call.function(),
         }
     }
 
@@ -504,7 +513,8 @@ impl Call {
             | Call::GetRealStatus { lib, .. }
             | Call::GetIntegerStatus { lib, .. }
             | Call::GetBooleanStatus { lib, .. }
-            | Call::GetStringStatus { lib, .. } => *lib,
+            | Call::GetStringStatus { lib, .. }
+            | Call::Me { lib, .. } => *lib,
         }
     }
 
@@ -541,7 +551,8 @@ impl Call {
             | Call::GetRealStatus { t, .. }
             | Call::GetIntegerStatus { t, .. }
             | Call::GetBooleanStatus { t, .. }
-            | Call::GetStringStatus { t, .. } => Some(*t),
+            | Call::GetStringStatus { t, .. }
+            | Call::Me { t, .. } => Some(*t),
             Call::GetTypesPlatform { .. } | Call::GetVersion { .. } | Call::Instantiate { .. } => {
                 None
             }

@@ -9,8 +9,8 @@
 //!   bit-identical (serialized FMU state before/after), except fmi2Discard from fmi2DoStep at
 //!   a contact loss (contact_loss_action = 1: the documented advance to the loss time); and no
 //!   call changes another instance;
-//! - P5 after fmi2OK/fmi2Warning from fmi2DoStep or fmi2ExitInitializationMode every Real
-//!   output is finite (and readable);
+//! - P5 after fmi2OK/fmi2Warning from fmi2DoStep or fmi2ExitInitializationMode (and the Model
+//!   Exchange calls below) every Real output is finite (and readable);
 //! - P6 every call returns within the hang bound (2 s; a call that does not return at all is
 //!   reported by the supervisor in fuzz_fmi.rs as a hang);
 //! - P7 every fmi2Error from a live instance came with an fmi2Error log message for that
@@ -24,7 +24,17 @@
 //!   or foreign FMU state, a damaged blob, NULL arrays with n > 0, an unknown or wrongly typed
 //!   value reference, a non-settable variable, a non-finite input, h <= 0, a wrong
 //!   communication point, an unknown log category, ...) returns fmi2Error;
-//! - P10 (extra) no fmi2Fatal outside Fatal: fmi2Fatal means the FMU caught a panic.
+//! - P10 (extra) no fmi2Fatal outside Fatal: fmi2Fatal means the FMU caught a panic;
+//! - P11 (extra, Model Exchange) fmi2NewDiscreteStates reports
+//!   `valuesOfContinuousStatesChanged = fmi2False` only when the continuous states are as
+//!   before the call.
+//!
+//! Model Exchange instances (FrictionWedge) get the same checks: the state machine of that
+//! interface (P3: Co-Simulation functions refused on them, Model Exchange functions on
+//! Co-Simulation instances), refused calls unchanged (P4), finite outputs after fmi2OK from
+//! fmi2SetTime, fmi2SetContinuousStates, fmi2NewDiscreteStates and
+//! fmi2CompletedIntegratorStep and finite derivatives, indicators, states and nominals (P5),
+//! wrong nx/ni, NULL arrays and non-finite times and states refused (P9).
 //!
 //! This file holds the executor and [`run`]; resolving selectors is in `resolve`, the host's own
 //! queries in `queries`, the checks after every call in `checks`, the calls in `ops`.

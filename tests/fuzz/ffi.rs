@@ -1,5 +1,6 @@
-//! Loading a built FMU and calling its 34 fmi2 functions through raw `extern "C"` function
-//! pointers (dlopen with `libloading`), plus the host's logger callback.
+//! Loading a built FMU and calling its 44 fmi2 functions (34 Co-Simulation and common ones,
+//! 10 of Model Exchange) through raw `extern "C"` function pointers (dlopen with
+//! `libloading`), plus the host's logger callback.
 //!
 //! Nothing here uses the FMU's own Rust types: the C API is declared again from the FMI 2.0
 //! headers (`fmi2FunctionTypes.h`, `fmi2TypesPlatform.h`), as any C host would.
@@ -236,8 +237,40 @@ pub type FnGetIntStatus = unsafe extern "C" fn(Component, c_int, *mut c_int) -> 
 pub type FnGetRealStatus = unsafe extern "C" fn(Component, c_int, *mut f64) -> Status;
 pub type FnGetStringStatus = unsafe extern "C" fn(Component, c_int, *mut *const c_char) -> Status;
 pub type FnString = unsafe extern "C" fn() -> *const c_char;
+pub type FnNewDiscreteStates = unsafe extern "C" fn(Component, *mut EventInfo) -> Status;
+pub type FnCompletedIntegratorStep =
+    unsafe extern "C" fn(Component, c_int, *mut c_int, *mut c_int) -> Status;
+pub type FnSetTime = unsafe extern "C" fn(Component, f64) -> Status;
+pub type FnSetStates = unsafe extern "C" fn(Component, *const f64, usize) -> Status;
+pub type FnGetArray = unsafe extern "C" fn(Component, *mut f64, usize) -> Status;
 
-/// The 34 functions of FMI 2.0 Co-Simulation.
+/// fmi2EventInfo.
+#[repr(C)]
+#[derive(Debug, Clone, Copy)]
+pub struct EventInfo {
+    pub new_discrete_states_needed: c_int,
+    pub terminate_simulation: c_int,
+    pub nominals_of_continuous_states_changed: c_int,
+    pub values_of_continuous_states_changed: c_int,
+    pub next_event_time_defined: c_int,
+    pub next_event_time: f64,
+}
+
+impl EventInfo {
+    /// Values no FMU writes (a field left unwritten shows).
+    pub fn poisoned() -> Self {
+        Self {
+            new_discrete_states_needed: -7,
+            terminate_simulation: -7,
+            nominals_of_continuous_states_changed: -7,
+            values_of_continuous_states_changed: -7,
+            next_event_time_defined: -7,
+            next_event_time: f64::NAN,
+        }
+    }
+}
+
+/// The 44 functions of FMI 2.0 (Co-Simulation, the common ones, Model Exchange).
 #[allow(non_snake_case)]
 pub struct Fns {
     pub GetTypesPlatform: FnString,
@@ -274,6 +307,16 @@ pub struct Fns {
     pub GetIntegerStatus: FnGetIntStatus,
     pub GetBooleanStatus: FnGetIntStatus,
     pub GetStringStatus: FnGetStringStatus,
+    pub EnterEventMode: FnComponent,
+    pub NewDiscreteStates: FnNewDiscreteStates,
+    pub EnterContinuousTimeMode: FnComponent,
+    pub CompletedIntegratorStep: FnCompletedIntegratorStep,
+    pub SetTime: FnSetTime,
+    pub SetContinuousStates: FnSetStates,
+    pub GetDerivatives: FnGetArray,
+    pub GetEventIndicators: FnGetArray,
+    pub GetContinuousStates: FnGetArray,
+    pub GetNominalsOfContinuousStates: FnGetArray,
 }
 
 /// Base type of a variable.
@@ -317,6 +360,9 @@ pub struct Fmu {
     pub log_categories: Vec<String>,
     /// modelDescription.xml declares `<ModelExchange>` too.
     pub model_exchange: bool,
+    /// Continuous states (`<Derivatives>` of the ModelStructure) and event indicators.
+    pub nx: usize,
+    pub ni: usize,
     pub f: Fns,
     // Field order: the library is unloaded before the unpacked files are removed.
     _lib: libloading::Library,
@@ -479,6 +525,16 @@ pub fn load(name: &str) -> Fmu {
         GetIntegerStatus: sym!("fmi2GetIntegerStatus"),
         GetBooleanStatus: sym!("fmi2GetBooleanStatus"),
         GetStringStatus: sym!("fmi2GetStringStatus"),
+        EnterEventMode: sym!("fmi2EnterEventMode"),
+        NewDiscreteStates: sym!("fmi2NewDiscreteStates"),
+        EnterContinuousTimeMode: sym!("fmi2EnterContinuousTimeMode"),
+        CompletedIntegratorStep: sym!("fmi2CompletedIntegratorStep"),
+        SetTime: sym!("fmi2SetTime"),
+        SetContinuousStates: sym!("fmi2SetContinuousStates"),
+        GetDerivatives: sym!("fmi2GetDerivatives"),
+        GetEventIndicators: sym!("fmi2GetEventIndicators"),
+        GetContinuousStates: sym!("fmi2GetContinuousStates"),
+        GetNominalsOfContinuousStates: sym!("fmi2GetNominalsOfContinuousStates"),
     };
     Fmu {
         name: identifier,
@@ -487,6 +543,8 @@ pub fn load(name: &str) -> Fmu {
         max_output_derivative_order,
         log_categories,
         model_exchange: md.model_exchange.is_some(),
+        nx: md.num_states(),
+        ni: md.num_event_indicators(),
         f,
         _lib: lib,
         _import: import,

@@ -6,6 +6,7 @@ use proptest::collection::vec;
 use proptest::prelude::*;
 use proptest::sample::select;
 
+use super::model_exchange::{any_me_call, me_init_chunk, me_steps_chunk};
 use super::{
     BlobSel, Buf, Call, Cats, InstKind, Lib, Mutation, Nulls, RealV, Slot, StateSel, Stop, Target,
     Tc, VarSel,
@@ -451,7 +452,8 @@ fn contact_loss_chunk() -> impl Strategy<Value = Vec<Call>> {
     })
 }
 
-/// A sequence: most often an initialized instance first, then chunks of calls, flattened.
+/// A sequence: most often an initialized instance first (Co-Simulation or, a quarter of the
+/// time, Model Exchange in continuous-time mode), then chunks of calls, flattened.
 pub fn sequence(max_chunks: usize) -> impl Strategy<Value = Vec<Call>> {
     let chunk = prop_oneof![
         10 => any_call().prop_map(|c| vec![c]),
@@ -460,9 +462,21 @@ pub fn sequence(max_chunks: usize) -> impl Strategy<Value = Vec<Call>> {
         4 => steps_chunk().boxed(),
         2 => state_chunk().boxed(),
         1 => contact_loss_chunk().boxed(),
+        3 => any_me_call().prop_map(|c| vec![c]).boxed(),
+        2 => (me_init_chunk(), me_steps_chunk())
+            .prop_map(|(mut a, b)| {
+                a.extend(b);
+                a
+            })
+            .boxed(),
+        4 => me_steps_chunk().boxed(),
+    ];
+    let first = prop_oneof![
+        3 => init_chunk(Lib::Primary).boxed(),
+        1 => me_init_chunk().boxed(),
     ];
     (
-        prop::option::weighted(0.8, init_chunk(Lib::Primary)),
+        prop::option::weighted(0.8, first),
         vec(chunk, 1..=max_chunks),
     )
         .prop_map(|(first, chunks)| {

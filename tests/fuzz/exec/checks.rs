@@ -1,10 +1,11 @@
-//! The checks after every call (the properties P2..P10 of the module doc) and the update of
+//! The checks after every call (the properties P2..P11 of the module doc) and the update of
 //! the host's model when the call succeeded.
 
 use std::time::Duration;
 
 use super::super::ffi::{status_name, Status, DISCARD, ERROR, FATAL, OK, WARNING};
-use super::super::model::{gate, Gate, Info, Machine};
+use super::super::model::{foreign, gate, Gate, Info, Machine};
+
 use super::{first_difference, log_summary, Blob, Done, Exec, Finding, Saved, Update};
 
 impl<'a> Exec<'a> {
@@ -60,42 +61,59 @@ impl<'a> Exec<'a> {
         let machine = d.tgt.inst.map(|k| self.insts[k].info.machine);
         let refused_ok = |m: Machine| status == ERROR || (m == Machine::Fatal && status == FATAL);
         match (d.tgt.inst, machine) {
-            (Some(_), Some(m)) => match gate(function, m) {
-                Gate::Refused | Gate::AlwaysError if !refused_ok(m) => {
-                    let why = if gate(function, m) == Gate::AlwaysError {
-                        "a function these FMUs do not provide".to_string()
-                    } else {
-                        format!("not allowed in state {m:?}")
-                    };
-                    return Err(self.finding(
-                        l,
-                        "P3",
-                        function,
-                        format!(
-                            "{} returned {} ({why}){}",
-                            shown(),
-                            status_name(status),
-                            log_summary(&logs)
-                        ),
-                    ));
-                }
-                Gate::Allowed if m != Machine::Fatal && status != ERROR => {
-                    if let Some(why) = &d.invalid {
+            (Some(_), Some(m)) => {
+                match gate(function, m, self.insts[d.tgt.inst.unwrap_or(0)].info.me) {
+                    Gate::Refused | Gate::AlwaysError if !refused_ok(m) => {
+                        let me = d.tgt.inst.is_some_and(|k| self.insts[k].info.me);
+                        let why = if gate(function, m, me) == Gate::AlwaysError {
+                            "a function these FMUs do not provide".to_string()
+                        } else if foreign(function, me) {
+                            format!(
+                                "a {} function on a {} instance",
+                                if me {
+                                    "Co-Simulation"
+                                } else {
+                                    "Model Exchange"
+                                },
+                                if me {
+                                    "Model Exchange"
+                                } else {
+                                    "Co-Simulation"
+                                }
+                            )
+                        } else {
+                            format!("not allowed in state {m:?}")
+                        };
                         return Err(self.finding(
                             l,
-                            "P9",
+                            "P3",
                             function,
                             format!(
-                                "{} returned {} although {why}{}",
+                                "{} returned {} ({why}){}",
                                 shown(),
                                 status_name(status),
                                 log_summary(&logs)
                             ),
                         ));
                     }
+                    Gate::Allowed if m != Machine::Fatal && status != ERROR => {
+                        if let Some(why) = &d.invalid {
+                            return Err(self.finding(
+                                l,
+                                "P9",
+                                function,
+                                format!(
+                                    "{} returned {} although {why}{}",
+                                    shown(),
+                                    status_name(status),
+                                    log_summary(&logs)
+                                ),
+                            ));
+                        }
+                    }
+                    _ => {}
                 }
-                _ => {}
-            },
+            }
             _ => {
                 if status != ERROR {
                     return Err(self.finding(
@@ -206,7 +224,15 @@ impl<'a> Exec<'a> {
                 _ => {}
             }
             if (status == OK || status == WARNING)
-                && matches!(function, "fmi2DoStep" | "fmi2ExitInitializationMode")
+                && matches!(
+                    function,
+                    "fmi2DoStep"
+                        | "fmi2ExitInitializationMode"
+                        | "fmi2SetTime"
+                        | "fmi2SetContinuousStates"
+                        | "fmi2NewDiscreteStates"
+                        | "fmi2CompletedIntegratorStep"
+                )
             {
                 if let Err(e) = self.outputs_finite(k) {
                     return Err(self.finding(
@@ -236,10 +262,14 @@ impl<'a> Exec<'a> {
             Update::Machine(m) => self.insts[k].info.machine = m,
             Update::Exit => {
                 let i = &mut self.insts[k].info;
-                i.machine = Machine::StepComplete;
+                i.machine = if i.me {
+                    Machine::EventMode
+                } else {
+                    Machine::StepComplete
+                };
                 i.time = i.start;
             }
-            Update::Reset => self.insts[k].info = Info::fresh(),
+            Update::Reset => self.insts[k].info = Info::fresh(info.me),
             Update::Step { end } => self.insts[k].info.time = end,
             Update::Got { addr } => {
                 if addr != 0 {

@@ -3,7 +3,8 @@
 //!
 //! This file dispatches a call and holds the argument helpers the groups share; the calls are
 //! in `instantiate`, `lifecycle` (setup, initialization, terminate, reset), `values` (get/set),
-//! `states` (FMU states) and `stepping` (derivatives, fmi2DoStep, status getters).
+//! `states` (FMU states), `stepping` (derivatives, fmi2DoStep, status getters) and
+//! `model_exchange` (the ten Model Exchange functions).
 
 use std::ptr::{null, null_mut};
 
@@ -14,6 +15,7 @@ use super::{lib_index, timed, ty_name, Done, Exec, Finding, Update};
 
 mod instantiate;
 mod lifecycle;
+mod model_exchange;
 mod states;
 mod stepping;
 mod values;
@@ -30,6 +32,9 @@ struct Op<'a> {
     invalid: Option<String>,
     /// A returned value out of range (P2).
     bad_value: Option<String>,
+    /// A finding about what the call returned, reported after the checks of every call:
+    /// (property, detail).
+    late: Option<(&'static str, String)>,
 }
 
 impl Op<'_> {
@@ -175,6 +180,7 @@ impl<'a> Exec<'a> {
             machine: tgt.inst.map(|k| self.insts[k].info.machine),
             invalid: None,
             bad_value: None,
+            late: None,
         };
         let made = match c {
             Call::SetDebugLogging { .. }
@@ -198,11 +204,21 @@ impl<'a> Exec<'a> {
             | Call::SerializedFMUstateSize { .. }
             | Call::SerializeFMUstate { .. }
             | Call::DeSerializeFMUstate { .. } => self.states(c, &mut op),
+            Call::Me { .. } => self.model_exchange(c, &mut op),
             _ => self.stepping(c, &mut op),
         };
         if let Some(detail) = op.bad_value {
             return Err(self.finding(l, "P2", made.function, detail));
         }
+        let late = op.late.take().map(|(property, detail)| {
+            let args = if made.args.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", made.args)
+            };
+            (property, format!("{detail}{args}"))
+        });
+        let function = made.function;
         self.finish(Done {
             function: made.function,
             l,
@@ -213,7 +229,11 @@ impl<'a> Exec<'a> {
             invalid: op.invalid,
             update: made.update,
             before,
-        })
+        })?;
+        match late {
+            Some((property, detail)) => Err(self.finding(l, property, function, detail)),
+            None => Ok(()),
+        }
     }
 
     /// The `fmi2FMUstate*` argument: (the variable's initial value, pass NULL instead).

@@ -93,6 +93,9 @@ impl<'a> Exec<'a> {
         }
         let counted = if ptr.is_null() { ERROR } else { OK };
         self.count(l, "fmi2Instantiate", counted, dt);
+        if kind == InstKind::ModelExchange {
+            self.count(l, kind.label(), counted, std::time::Duration::ZERO);
+        }
         let mut result = Ok(());
         if dt > self.hang {
             result = Err(self.finding(
@@ -121,14 +124,6 @@ impl<'a> Exec<'a> {
         }
         if ptr.is_null() {
             self.failed_records.push((rec, callbacks));
-        } else if kind == InstKind::ModelExchange {
-            // A Model Exchange instance of an FMU that has the interface: the sequences model
-            // Co-Simulation only, so it is freed at once (tests/python/test_model_exchange.py
-            // and crates/fmi2-slave/tests/model_exchange.rs drive that interface).
-            let free = fmu.f.FreeInstance;
-            // SAFETY: the instance was just created by this library and is freed once.
-            unsafe { free(ptr) };
-            self.failed_records.push((rec, callbacks));
         } else {
             let attributable = !matches!(
                 kind,
@@ -141,7 +136,7 @@ impl<'a> Exec<'a> {
                 rec,
                 _callbacks: callbacks,
                 _name: name,
-                info: Info::fresh(),
+                info: Info::fresh(kind == InstKind::ModelExchange),
                 log: Logging {
                     attributable,
                     errors: true,

@@ -47,6 +47,17 @@ impl<'a> Exec<'a> {
                     if !self.owned(l, k, s) {
                         refuse(format!("FMUstate is {}", self.state_desc(s)));
                     }
+                    let me = self.insts[k].info.me;
+                    if self
+                        .saved
+                        .get(&(s as usize))
+                        .is_some_and(|v| v.info.me != me)
+                    {
+                        refuse(format!(
+                            "FMUstate is {}, one of the other interface",
+                            self.state_desc(s)
+                        ));
+                    }
                 }
                 args = self.state_desc(s);
                 // SAFETY: the FMU must check the handle before using it.

@@ -35,6 +35,30 @@ impl<'a> Exec<'a> {
                     "unknowns {u:?}, knowns {k:?}{}",
                     if *nulls { ", all arrays NULL" } else { "" }
                 );
+                let me = inst.is_some_and(|k| self.insts[k].info.me);
+                let provided = if me {
+                    fmu.directional.1
+                } else {
+                    fmu.directional.0
+                };
+                if !provided {
+                    refuse("providesDirectionalDerivative is false".to_string());
+                }
+                if *nulls && !(u.is_empty() && k.is_empty()) {
+                    refuse("an array is NULL".to_string());
+                }
+                let real =
+                    |r: u32, c: Caus| fmu.by_vr(r, Ty::Real).is_some_and(|v| v.causality == c);
+                for &r in &u {
+                    if !(real(r, Caus::Output) || me && fmu.derivatives.contains(&r)) {
+                        refuse(format!("{} is no unknown", self.vr_desc(l, r, Ty::Real)));
+                    }
+                }
+                for &r in &k {
+                    if !(real(r, Caus::Input) || me && fmu.states.contains(&r)) {
+                        refuse(format!("{} is no known", self.vr_desc(l, r, Ty::Real)));
+                    }
+                }
                 let (up, kp, dkp, dup) = if *nulls {
                     (null(), null(), null(), null_mut())
                 } else {
@@ -44,6 +68,11 @@ impl<'a> Exec<'a> {
                 (status, dt) = timed(index, || unsafe {
                     (f.GetDirectionalDerivative)(ptr, up, u.len(), kp, k.len(), dkp, dup)
                 });
+                if status == OK {
+                    if let Some(v) = du.iter().find(|v| !v.is_finite()) {
+                        op.late = Some(("P5", format!("{function} gave {v}: {du:?}")));
+                    }
+                }
             }
             Call::SetRealInputDerivatives { items, nulls, .. } => {
                 function = "fmi2SetRealInputDerivatives";

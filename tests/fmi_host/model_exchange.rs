@@ -19,6 +19,7 @@
 
 use fmi::fmi2::instance::{CoSimulation, Common, InstanceME, ModelExchange};
 use fmi::fmi2::{Fmi2Error, Fmi2Res};
+use fmi::traits::FmiStatus;
 use fmi::EventFlags;
 
 use crate::host::{ok, Host, H};
@@ -122,54 +123,80 @@ fn event_iteration(inst: &mut InstanceME, x: &mut [f64; NX]) -> Option<f64> {
     panic!("the event iteration did not converge in 100 calls")
 }
 
-fn run_me(host: &Host, h: f64) -> MeRun {
-    let mut inst = host
-        .import
-        .instantiate_me("me", false, false)
-        .unwrap_or_else(|e| panic!("fmi2Instantiate(fmi2ModelExchange) failed: {e}"));
-    ok(
-        Common::setup_experiment(&mut inst, None, 0.0, Some(STOP)),
-        "fmi2SetupExperiment",
-    );
-    ok(
-        Common::enter_initialization_mode(&mut inst),
-        "fmi2EnterInitializationMode",
-    );
-    ok(
-        Common::exit_initialization_mode(&mut inst),
-        "fmi2ExitInitializationMode",
-    );
-    let mut x = [0.0; NX];
-    ok(
-        ModelExchange::get_continuous_states(&mut inst, &mut x),
-        "fmi2GetContinuousStates",
-    );
-    let mut next = event_iteration(&mut inst, &mut x);
-    ok(
-        ModelExchange::enter_continuous_time_mode(&mut inst),
-        "fmi2EnterContinuousTimeMode",
-    );
-    let mut z = [0.0; NI];
-    assert!(ModelExchange::get_event_indicators(&mut inst, &mut z).expect("indicators"));
-    let (mut t, mut yb) = (0.0f64, Vec::with_capacity(POINTS));
-    let (mut state_events, mut time_events) = (0, 0);
-    for k in 1..=POINTS {
-        let target = k as f64 * H;
-        while t < target {
+/// The host's side of an ME run: time, states, indicators, the next time event and the
+/// events met so far.
+#[derive(Clone, Copy, PartialEq, Debug)]
+struct Integrator {
+    t: f64,
+    x: [f64; NX],
+    z: [f64; NI],
+    next: Option<f64>,
+    state_events: usize,
+    time_events: usize,
+}
+
+impl Integrator {
+    /// Instantiates, initializes and runs the first event iteration: continuous-time mode at
+    /// t = 0.
+    fn start(host: &Host, name: &str) -> (InstanceME, Self) {
+        let mut inst = host
+            .import
+            .instantiate_me(name, false, false)
+            .unwrap_or_else(|e| panic!("fmi2Instantiate(fmi2ModelExchange) failed: {e}"));
+        ok(
+            Common::setup_experiment(&mut inst, None, 0.0, Some(STOP)),
+            "fmi2SetupExperiment",
+        );
+        ok(
+            Common::enter_initialization_mode(&mut inst),
+            "fmi2EnterInitializationMode",
+        );
+        ok(
+            Common::exit_initialization_mode(&mut inst),
+            "fmi2ExitInitializationMode",
+        );
+        let mut x = [0.0; NX];
+        ok(
+            ModelExchange::get_continuous_states(&mut inst, &mut x),
+            "fmi2GetContinuousStates",
+        );
+        let next = event_iteration(&mut inst, &mut x);
+        ok(
+            ModelExchange::enter_continuous_time_mode(&mut inst),
+            "fmi2EnterContinuousTimeMode",
+        );
+        let mut z = [0.0; NI];
+        assert!(ModelExchange::get_event_indicators(&mut inst, &mut z).expect("indicators"));
+        let me = Self {
+            t: 0.0,
+            x,
+            z,
+            next,
+            state_events: 0,
+            time_events: 0,
+        };
+        (inst, me)
+    }
+
+    /// Integrates to `target` with RK4 steps of at most `h`, stopping at every state event
+    /// (bisection) and time event for the event iteration.
+    fn advance_to(&mut self, inst: &mut InstanceME, target: f64, h: f64) {
+        while self.t < target {
+            let t = self.t;
             let mut end = (t + h).min(target);
-            let timed = next.is_some_and(|te| te <= end);
-            if let Some(te) = next.filter(|_| timed) {
+            let timed = self.next.is_some_and(|te| te <= end);
+            if let Some(te) = self.next.filter(|_| timed) {
                 end = te.max(t);
             }
-            let (mut x1, mut z1) = rk4(&mut inst, t, &x, end - t);
-            let state_event = crossed(&z, &z1);
+            let (mut x1, mut z1) = rk4(inst, t, &self.x, end - t);
+            let state_event = crossed(&self.z, &z1);
             if state_event {
                 // Bisection on the step size: the first crossing lies in (lo, hi].
                 let (mut lo, mut hi) = (0.0, end - t);
                 while hi - lo > EVENT_WIDTH {
                     let mid = 0.5 * (lo + hi);
-                    let m = rk4(&mut inst, t, &x, mid);
-                    if crossed(&z, &m.1) {
+                    let m = rk4(inst, t, &self.x, mid);
+                    if crossed(&self.z, &m.1) {
                         hi = mid;
                     } else {
                         lo = mid;
@@ -177,53 +204,59 @@ fn run_me(host: &Host, h: f64) -> MeRun {
                 }
                 end = t + hi;
                 // The FMU is left at the last bisection point: set the located one.
-                (x1, z1) = rk4(&mut inst, t, &x, hi);
+                (x1, z1) = rk4(inst, t, &self.x, hi);
             }
             let (mut enter, mut terminate) = (false, false);
             ok(
-                ModelExchange::completed_integrator_step(
-                    &mut inst,
-                    true,
-                    &mut enter,
-                    &mut terminate,
-                ),
+                ModelExchange::completed_integrator_step(inst, true, &mut enter, &mut terminate),
                 "fmi2CompletedIntegratorStep",
             );
             assert!(!terminate, "terminateSimulation at t = {end}");
-            (t, x, z) = (end, x1, z1);
+            (self.t, self.x, self.z) = (end, x1, z1);
             let time_event = !state_event && timed;
             if state_event || time_event || enter {
-                state_events += usize::from(state_event);
-                time_events += usize::from(time_event);
+                self.state_events += usize::from(state_event);
+                self.time_events += usize::from(time_event);
+                ok(ModelExchange::enter_event_mode(inst), "fmi2EnterEventMode");
+                self.next = event_iteration(inst, &mut self.x);
                 ok(
-                    ModelExchange::enter_event_mode(&mut inst),
-                    "fmi2EnterEventMode",
-                );
-                next = event_iteration(&mut inst, &mut x);
-                ok(
-                    ModelExchange::enter_continuous_time_mode(&mut inst),
+                    ModelExchange::enter_continuous_time_mode(inst),
                     "fmi2EnterContinuousTimeMode",
                 );
-                assert!(ModelExchange::get_event_indicators(&mut inst, &mut z).expect("indicators"));
+                assert!(ModelExchange::get_event_indicators(inst, &mut self.z).expect("indicators"));
                 assert!(
-                    z.iter().all(|v| *v != 0.0),
-                    "an indicator is 0 after the event iteration at t = {t}: {z:?}"
+                    self.z.iter().all(|v| *v != 0.0),
+                    "an indicator is 0 after the event iteration at t = {end}: {:?}",
+                    self.z
                 );
             }
         }
-        yb.push(x[0]);
     }
+}
+
+fn stick_count(host: &Host, inst: &mut InstanceME) -> i32 {
     let mut sc = [0];
     ok(
         inst.get_integer(&[host.vr("stick_count")], &mut sc),
         "fmi2GetInteger",
     );
+    sc[0]
+}
+
+fn run_me(host: &Host, h: f64) -> MeRun {
+    let (mut inst, mut me) = Integrator::start(host, "me");
+    let mut yb = Vec::with_capacity(POINTS);
+    for k in 1..=POINTS {
+        me.advance_to(&mut inst, k as f64 * H, h);
+        yb.push(me.x[0]);
+    }
+    let stick_count = stick_count(host, &mut inst);
     ok(Common::terminate(&mut inst), "fmi2Terminate");
     MeRun {
         yb,
-        state_events,
-        time_events,
-        stick_count: sc[0],
+        state_events: me.state_events,
+        time_events: me.time_events,
+        stick_count,
     }
 }
 
@@ -309,5 +342,97 @@ fn model_exchange_rk4_host_matches_co_simulation() {
         "halving the RK4 step divided the error by {:.1} only ({e_coarse:e} -> {e_fine:e}): \
          not RK4's h^4 truncation error",
         e_coarse / e_fine
+    );
+}
+
+/// Y_b every H from the integrator's time to `until`, and the stick count there.
+fn trajectory(
+    host: &Host,
+    inst: &mut InstanceME,
+    me: &mut Integrator,
+    until: f64,
+) -> (Vec<f64>, i32) {
+    let mut yb = Vec::new();
+    let mut k = (me.t / H).round() as usize;
+    while (k as f64) * H < until - 0.5 * H {
+        k += 1;
+        me.advance_to(inst, k as f64 * H, RK4_STEP);
+        yb.push(me.x[0]);
+    }
+    (yb, stick_count(host, inst))
+}
+
+/// FMU states in Model Exchange through the crate: a state saved in continuous-time mode
+/// mid-run (after stick-slip events) and set again gives the same rest of the run to the
+/// bit; serialized, deserialized into a second ME instance and set there, the same again;
+/// its continuous states are the saved ones. A Co-Simulation instance refuses it.
+#[test]
+fn model_exchange_fmu_state_rolls_back_to_the_bit() {
+    let host = Host::load();
+    let (mut inst, mut me) = Integrator::start(&host, "me-state");
+    me.advance_to(&mut inst, 0.2, RK4_STEP);
+    assert!(
+        me.state_events >= 2,
+        "events before the save ({})",
+        me.state_events
+    );
+    let saved_host = me;
+    let state = inst
+        .get_fmu_state()
+        .expect("fmi2GetFMUstate in continuous-time mode");
+    let bytes = inst
+        .serialize_fmu_state(&state)
+        .expect("fmi2SerializeFMUstate");
+    let first = trajectory(&host, &mut inst, &mut me, 0.3);
+    assert!(
+        me.state_events > saved_host.state_events,
+        "events after the save"
+    );
+    ok(inst.set_fmu_state(&state).ok(), "fmi2SetFMUstate");
+    let mut x = [0.0; NX];
+    ok(
+        ModelExchange::get_continuous_states(&mut inst, &mut x),
+        "fmi2GetContinuousStates",
+    );
+    assert_eq!(
+        x.map(f64::to_bits),
+        saved_host.x.map(f64::to_bits),
+        "states after fmi2SetFMUstate"
+    );
+    let mut me = saved_host;
+    let again = trajectory(&host, &mut inst, &mut me, 0.3);
+    assert_eq!(first.1, again.1, "stick_count after the rollback");
+    let bits = |v: &[f64]| v.iter().map(|y| y.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&first.0), bits(&again.0), "Y_b after the rollback");
+
+    let (mut other, _) = Integrator::start(&host, "me-other");
+    let foreign = other
+        .deserialize_fmu_state(&bytes)
+        .expect("fmi2DeSerializeFMUstate");
+    ok(
+        other.set_fmu_state(&foreign).ok(),
+        "fmi2SetFMUstate (deserialized)",
+    );
+    let mut me = saved_host;
+    let third = trajectory(&host, &mut other, &mut me, 0.3);
+    assert_eq!(bits(&first.0), bits(&third.0), "Y_b in the second instance");
+    assert_eq!(first.1, third.1, "stick_count in the second instance");
+    eprintln!(
+        "ME FMU state: saved at t = 0.2 s after {} state events, {} Y_b points to 0.3 s \
+         identical after the rollback and in a second instance ({} bytes)",
+        saved_host.state_events,
+        first.0.len(),
+        bytes.len()
+    );
+
+    let mut cs = host.instantiate("cs-state");
+    let foreign = cs.deserialize_fmu_state(&bytes);
+    let refused = match foreign {
+        Err(_) => true,
+        Ok(st) => cs.set_fmu_state(&st).is_error(),
+    };
+    assert!(
+        refused,
+        "a Co-Simulation instance took a Model Exchange state"
     );
 }

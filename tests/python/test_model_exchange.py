@@ -17,11 +17,17 @@ import fmudriver
 
 FMU = fmudriver.fmu_path()
 
-#: The paper's cases and the parameter variants of the tests (start values).
+#: The paper's cases (points of Figs 11-13: the stick patterns trough, both, permanent) and
+#: the parameter variants of the tests (start values).
 CASES = {
     "table1_15mm_7Hz": {},
     "15mm_5Hz": {"excitation_frequency": 5.0},
     "10mm_7Hz": {"excitation_amplitude": 0.010},
+    "5mm_7Hz": {"excitation_amplitude": 0.005},
+    "20mm_7Hz": {"excitation_amplitude": 0.020},
+    "15mm_2Hz": {"excitation_frequency": 2.0},
+    "15mm_4Hz": {"excitation_frequency": 4.0},
+    "15mm_8Hz": {"excitation_frequency": 8.0},
     "coulomb_rule": {"stick_rule": 1},
     "friction_0.2": {"friction_coefficient_wedge_side_frame": 0.2,
                      "friction_coefficient_wedge_bolster": 0.2},

@@ -220,11 +220,23 @@ def test_unsupported_functions_return_errors(new_slave):
     with pytest.raises(FMICallException):
         s.fmu.cancelStep()
     with pytest.raises(FMICallException):
-        s.fmu.getDirectionalDerivative([s.vr("bolster_displacement")],
-                                       [s.vr("bolster_external_force")], [1.0])
-    with pytest.raises(FMICallException):
         s.fmu.getIntegerStatus(fmi2DoStepStatus)
     assert s.fmu.getStatus(fmi2DoStepStatus) == 0
+    s.step(H)
+
+
+def test_directional_derivatives_refuse_unknowns_and_knowns_fmi2_cs_does_not_allow(new_slave):
+    s = new_slave().init()
+    s.step(H)
+    force, acc = s.vr("bolster_external_force"), s.vr("bolster_acceleration")
+    # An input as the unknown, an output as the known, a non-finite seed: refused.
+    for unknowns, knowns, seed in [([force], [force], [1.0]), ([acc], [acc], [1.0]),
+                                   ([acc], [force], [float("nan")])]:
+        with pytest.raises(FMICallException):
+            s.fmu.getDirectionalDerivative(unknowns, knowns, seed)
+    # Allowed: d(bolster_acceleration)/d(bolster_external_force), finite; the run goes on.
+    (d,) = s.fmu.getDirectionalDerivative([acc], [force], [1.0])
+    assert np.isfinite(d) and d != 0.0
     s.step(H)
 
 

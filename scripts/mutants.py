@@ -39,8 +39,8 @@ class Mutant:
 
 MUTANTS = [
     Mutant("rollback-after-refused-step", "crates/fmi-core/src/model.rs",
-           "    let mut next = model.clone();\n    let report = step(&mut next)?;",
-           "    let report = step(model)?;\n    let mut next = model.clone();"),
+           "    if result.is_err() {\n        *model = before;\n    }",
+           "    drop(before);"),
     Mutant("tie-break-at-contact-loss", "src/solver/simulator/stick.rs",
            "if up[0].abs() >= down[0].abs() {", "if up[0].abs() < down[0].abs() {", "rust"),
     Mutant("warnings-dropped-with-event-logging", "crates/fmi2-slave/src/logging.rs",

@@ -224,17 +224,23 @@ pub trait ModelExchange: Model {
 
 const NO_MODEL_EXCHANGE: &str = "this model has no Model Exchange interface";
 
-/// Runs `step` on a copy of `model` and keeps the copy only when the step succeeds with every
-/// Float64 output finite: a [`CoSimulation::do_step`] with the transaction it promises, for a
-/// model that has no cheaper way to undo a step.
+/// Runs `step` on `model` and puts back the copy taken before it unless the step succeeds
+/// with every Float64 output finite: a [`CoSimulation::do_step`] with the transaction it
+/// promises, for a model that has no cheaper way to undo a step (one copy per step, none
+/// moved back when the step succeeds).
 pub fn transactional_step<M: Model>(
     model: &mut M,
     step: impl FnOnce(&mut M) -> Result<StepReport, String>,
 ) -> Result<StepReport, String> {
-    let mut next = model.clone();
-    let report = step(&mut next)?;
-    next.check_outputs()
-        .map_err(|e| format!("the step is refused: {e}"))?;
-    *model = next;
-    Ok(report)
+    let before = model.clone();
+    let result = step(model).and_then(|report| {
+        model
+            .check_outputs()
+            .map(|()| report)
+            .map_err(|e| format!("the step is refused: {e}"))
+    });
+    if result.is_err() {
+        *model = before;
+    }
+    result
 }

@@ -446,13 +446,16 @@ impl<M: Fmi2Model> Instance<M> {
             return s;
         }
         let t = self.model.time();
-        if !(h.is_finite() && h > 0.0) {
+        // (Two comparisons: NaN fails both.)
+        if !(h > 0.0 && h < f64::INFINITY) {
             return self.error(
                 F,
                 &format!("communicationStepSize = {h} must be finite and > 0"),
             );
         }
-        if !tc.is_finite() || (tc - t).abs() > 1e-9 * t.abs().max(1.0) {
+        // t is finite: a NaN or infinite tc fails the comparison.
+        let on_time = (tc - t).abs() <= 1e-9 * t.abs().max(1.0);
+        if !on_time {
             return self.error(
                 F,
                 &format!("currentCommunicationPoint = {tc} is not the current time {t}"),

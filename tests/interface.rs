@@ -27,6 +27,32 @@ fn committed_model_description_is_the_generated_one() {
 }
 
 #[test]
+fn committed_fmi3_model_description_is_the_generated_one() {
+    let committed = std::fs::read_to_string(root().join("modelDescription/fmi3/FrictionWedge.xml"))
+        .unwrap_or_default();
+    fmi3_slave::model_description::check(&INFO).unwrap();
+    let generated = fmi3_slave::model_description::xml(&INFO);
+    assert!(
+        committed == generated,
+        "modelDescription/fmi3/FrictionWedge.xml differs from the variables of \
+         src/fmu/variables.rs: run `cargo run --release -p fmu-build` and commit the result"
+    );
+    let token = format!(r#"instantiationToken="{}""#, model_description::guid(&INFO));
+    assert!(generated.contains(&token), "the token is the FMI 2.0 GUID");
+    for e in [
+        "ExcitationSource",
+        "Method",
+        "StickRule",
+        "ContactLossAction",
+    ] {
+        assert!(
+            generated.contains(&format!(r#"<EnumerationType name="{e}">"#)),
+            "{e}"
+        );
+    }
+}
+
+#[test]
 fn value_references_are_sorted_and_unique_and_names_unique() {
     for w in VARIABLES.windows(2) {
         assert!(

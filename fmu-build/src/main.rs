@@ -8,6 +8,12 @@
 //! all the FMUs (one cargo invocation); a cross platform whose Rust target or linker is missing
 //! is left out with a line saying why.
 //!
+//! FrictionWedge is packed a second time as an FMI 3.0 FMU, `target/fmu/fmi3/FrictionWedge.fmu`
+//! (crate `friction_wedge_fmu3`, modelDescription.xml also written to
+//! `modelDescription/fmi3/FrictionWedge.xml`), with the binaries under the FMI 3.0 platform
+//! tuples `x86_64-linux`, `x86_64-windows` and `aarch64-linux`, built in the same cargo
+//! invocations.
+//!
 //! `cargo run --release -p fmu-build [-- --host-only] [--skip-windows] [--skip-aarch64] [--only <id>]`
 
 use std::fs;
@@ -16,7 +22,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
 
 use fmi2_slave::{docs, model_description};
-use fmi_core::variables::ModelInfo;
+use fmi_core::variables::{ModelInfo, Variable};
 
 /// One FMU to build.
 struct Fmu {
@@ -50,6 +56,15 @@ const FMUS: [Fmu; 3] = [
     },
 ];
 
+/// The FMI 3.0 FMUs: the model, its cdylib crate (exporting `fmi3_slave::export_fmi3!`) and
+/// where its modelDescription.xml is kept; packed into `target/fmu/fmi3/`.
+const FMUS3: [Fmu; 1] = [Fmu {
+    info: &friction_wedge::fmu::INFO,
+    crate_name: "friction_wedge_fmu3",
+    committed_xml: "fmi3/FrictionWedge.xml",
+    intro: FRICTION_WEDGE3_INTRO,
+}];
+
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }
@@ -65,6 +80,8 @@ struct Platform {
     /// The folder under `binaries/` (FMI 2.0 names; FMI 3.0 platform tuples since 2.0.4 for
     /// the platforms FMI 2.0 does not name).
     folder: &'static str,
+    /// The folder under `binaries/` of an FMI 3.0 FMU (its platform tuple).
+    folder3: &'static str,
     /// The Rust target; `None` for the host (linux64).
     triple: Option<&'static str>,
     /// The C compiler that links it (the rustc linker of the target) and its Debian package.
@@ -74,6 +91,7 @@ struct Platform {
 
 const HOST: Platform = Platform {
     folder: "linux64",
+    folder3: "x86_64-linux",
     triple: None,
     linker: "cc",
     package: "gcc",
@@ -82,12 +100,14 @@ const HOST: Platform = Platform {
 const CROSS: [Platform; 2] = [
     Platform {
         folder: "win64",
+        folder3: "x86_64-windows",
         triple: Some("x86_64-pc-windows-gnu"),
         linker: "x86_64-w64-mingw32-gcc",
         package: "gcc-mingw-w64-x86-64",
     },
     Platform {
         folder: "aarch64-linux",
+        folder3: "aarch64-linux",
         triple: Some("aarch64-unknown-linux-gnu"),
         linker: "aarch64-linux-gnu-gcc",
         package: "gcc-aarch64-linux-gnu",
@@ -143,13 +163,13 @@ impl Platform {
     }
 
     /// Builds the cdylibs of `fmus` for this platform in one cargo invocation.
-    fn build(&self, fmus: &[&Fmu]) -> Result<(), String> {
+    fn build(&self, crates: &[&str]) -> Result<(), String> {
         let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
         let mut cmd = Command::new(cargo);
         cmd.current_dir(root())
             .args(["build", "--release", "--lib"]);
-        for f in fmus {
-            cmd.args(["-p", f.crate_name]);
+        for c in crates {
+            cmd.args(["-p", c]);
         }
         if let Some(t) = self.triple {
             cmd.args(["--target", t]);
@@ -178,7 +198,9 @@ fn html_escape(s: &str) -> String {
         .replace('>', "&gt;")
 }
 
-fn documentation(f: &Fmu) -> String {
+/// The documentation of an FMU: `kind` names the standard and interface, `type_name` gives
+/// each variable's type as that standard names it.
+fn documentation(f: &Fmu, kind: &str, type_name: fn(&Variable) -> &'static str) -> String {
     let info = f.info;
     let mut rows = String::new();
     for v in info.variables {
@@ -186,7 +208,7 @@ fn documentation(f: &Fmu) -> String {
             "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
             v.name,
             v.value_reference,
-            model_description::type_element(v.kind.base()),
+            type_name(v),
             v.causality.attribute(),
             v.unit.unwrap_or(""),
             v.kind.start_text(),
@@ -199,7 +221,7 @@ fn documentation(f: &Fmu) -> String {
 <style>body{{font-family:sans-serif;max-width:72em;margin:2em auto}}td,th{{border:1px solid #ccc;padding:2px 6px}}table{{border-collapse:collapse}}</style>
 </head><body>
 <h1>{id} — {description}</h1>
-<p>FMI 2.0 Co-Simulation slave, version {version}.</p>
+<p>{kind}, version {version}.</p>
 {intro}<h2>Variables</h2>
 <table><tr><th>name</th><th>vr</th><th>type</th><th>causality</th><th>unit</th><th>start</th><th>description</th></tr>
 {rows}</table>
@@ -242,6 +264,15 @@ r = simulate_fmu("FrictionWedge.fmu", stop_time=2.0, output_interval=1e-3,
 print(r["bolster_displacement"][-1], r["sticking"].mean())</pre>
 "#;
 
+const FRICTION_WEDGE3_INTRO: &str = r#"<p>The FrictionWedge model of the FMI 2.0 FMU (the same
+variables, start values and results), as an FMI 3.0 Co-Simulation FMU: <code>fmi3DoStep</code> handles
+every stick/slip event inside the step, exactly as <code>fmi2DoStep</code> does, with the same
+results to the bit. The integer choices are Enumerations (<code>fmi3GetInt64</code>/<code>fmi3SetInt64</code>);
+the independent variable <code>time</code> has value reference 0. There are no input derivatives in FMI 3.0:
+with <code>excitation_source</code> = 1 the inputs hold their values over a step. Event mode, early
+return, intermediate update and Model Exchange are not provided yet.</p>
+"#;
+
 const CAR_BODY_INTRO: &str = r#"<p>A rigid car body in bounce z and pitch θ (front end up) on two center-plate
 spring-dampers at x = ±l. Inputs: the absolute displacement and velocity of the front and rear bolster
 centers (for friction-wedge FMUs: <code>excitation_displacement + bolster_displacement</code>, averaged over
@@ -270,18 +301,52 @@ fn add(zip: &mut zip::ZipWriter<fs::File>, name: &str, bytes: &[u8]) -> Result<(
     zip.write_all(bytes).map_err(|e| e.to_string())
 }
 
-/// Packs `target/fmu/<id>.fmu` with the binaries of `platforms` (already built).
-fn pack(f: &Fmu, platforms: &[&Platform]) -> Result<PathBuf, String> {
+/// The FMI 2.0 type name of a variable.
+fn type2(v: &Variable) -> &'static str {
+    model_description::type_element(v.kind.base())
+}
+
+/// The FMI 3.0 type name of a variable.
+fn type3(v: &Variable) -> &'static str {
+    fmi3_slave::model_description::type_name(fmi3_slave::model_description::Fmi3Type::of(v))
+}
+
+/// How an FMU is packed: FMI 2.0 or FMI 3.0.
+#[derive(Clone, Copy, PartialEq)]
+enum Standard {
+    Fmi2,
+    Fmi3,
+}
+
+/// Packs `target/fmu/<id>.fmu` (FMI 2.0) or `target/fmu/fmi3/<id>.fmu` (FMI 3.0) with the
+/// binaries of `platforms` (already built).
+fn pack(f: &Fmu, platforms: &[&Platform], standard: Standard) -> Result<PathBuf, String> {
     let id = f.info.model_identifier;
-    let xml = model_description::xml(f.info);
+    let (xml, kind, type_name, sub) = match standard {
+        Standard::Fmi2 => (
+            model_description::xml(f.info),
+            "FMI 2.0 Co-Simulation slave",
+            type2 as fn(&Variable) -> &'static str,
+            "",
+        ),
+        Standard::Fmi3 => (
+            fmi3_slave::model_description::xml(f.info),
+            "FMI 3.0 Co-Simulation FMU (no event mode or early return yet; see docs/fmi3.md of the project)",
+            type3 as fn(&Variable) -> &'static str,
+            "fmi3",
+        ),
+    };
     let md_dir = root().join("modelDescription");
     fs::create_dir_all(&md_dir).map_err(|e| e.to_string())?;
     let md_path = md_dir.join(f.committed_xml);
+    if let Some(parent) = md_path.parent() {
+        fs::create_dir_all(parent).map_err(|e| e.to_string())?;
+    }
     if fs::read_to_string(&md_path).ok().as_deref() != Some(xml.as_str()) {
         fs::write(&md_path, &xml).map_err(|e| e.to_string())?;
         eprintln!("fmu-build: regenerated {}", md_path.display());
     }
-    let out_dir = target_dir().join("fmu");
+    let out_dir = target_dir().join("fmu").join(sub);
     fs::create_dir_all(&out_dir).map_err(|e| e.to_string())?;
     let fmu = out_dir.join(format!("{id}.fmu"));
     let tmp = out_dir.join(format!("{id}.fmu.{}.partial", std::process::id()));
@@ -293,12 +358,16 @@ fn pack(f: &Fmu, platforms: &[&Platform]) -> Result<PathBuf, String> {
         let (built, packed) = p.file_names(f.crate_name, id);
         let path = p.release_dir().join(built);
         let bytes = fs::read(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-        add(&mut zip, &format!("binaries/{}/{packed}", p.folder), &bytes)?;
+        let folder = match standard {
+            Standard::Fmi2 => p.folder,
+            Standard::Fmi3 => p.folder3,
+        };
+        add(&mut zip, &format!("binaries/{folder}/{packed}"), &bytes)?;
     }
     add(
         &mut zip,
         "documentation/index.html",
-        documentation(f).as_bytes(),
+        documentation(f, kind, type_name).as_bytes(),
     )?;
     zip.finish().map_err(|e| e.to_string())?;
     fs::rename(&tmp, &fmu).map_err(|e| e.to_string())?;
@@ -369,13 +438,25 @@ fn run() -> Result<Vec<PathBuf>, String> {
             platforms.push(p);
         }
     }
-    for p in &platforms {
-        p.build(&chosen)?;
-    }
-    let packed = chosen
+    let chosen3: Vec<&Fmu> = FMUS3
         .iter()
-        .map(|f| pack(f, &platforms))
+        .filter(|f| only.as_deref().is_none_or(|o| o == f.info.model_identifier))
+        .collect();
+    let crates: Vec<&str> = chosen
+        .iter()
+        .chain(&chosen3)
+        .map(|f| f.crate_name)
+        .collect();
+    for p in &platforms {
+        p.build(&crates)?;
+    }
+    let mut packed = chosen
+        .iter()
+        .map(|f| pack(f, &platforms, Standard::Fmi2))
         .collect::<Result<Vec<_>, _>>()?;
+    for f in &chosen3 {
+        packed.push(pack(f, &platforms, Standard::Fmi3)?);
+    }
     eprintln!(
         "fmu-build: packed {} for {}",
         chosen

@@ -10,6 +10,11 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 /// The code table of an enumeration, for the variable that selects it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Codes {
+    /// The enumeration's name (FMI 3.0 `EnumerationType`).
+    pub name: &'static str,
+    /// Each code with its variant's name and meaning (FMI 3.0 `Item`s), in the order of the
+    /// table.
+    pub items: &'static [(i32, &'static str, &'static str)],
     /// Each code with a short label (`0 (exact)` in messages), in the order of the table; the
     /// first is the start value.
     pub labels: &'static [(i32, &'static str)],
@@ -164,6 +169,10 @@ macro_rules! integer_codes {
     }) => {
         impl $crate::variables::IntegerEnum for $enum {
             const CODES: $crate::variables::Codes = $crate::variables::Codes {
+                name: stringify!($enum),
+                items: &[
+                    ($c0, stringify!($v0), $d0) $(, ($c, stringify!($v), $d))*
+                ],
                 labels: &[($c0, $l0) $(, ($c, $l))*],
                 description: concat!($c0, ": ", $d0 $(, "; ", $c, ": ", $d)*),
             };
@@ -217,6 +226,8 @@ mod tests {
             "0: the first; 1: the second; 2: the third"
         );
         assert_eq!(Three::CODES.range(), (0.0, 2.0));
+        assert_eq!(Three::CODES.name, "Three");
+        assert_eq!(Three::CODES.items[2], (2, "C", "the third"));
         assert_eq!(Three::CODES.start(), 0);
         let e = Code::<Three>::from_raw(7).decode("choice").unwrap_err();
         assert_eq!(

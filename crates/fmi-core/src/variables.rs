@@ -89,6 +89,8 @@ pub struct Variable {
     pub description: &'static str,
     /// The value reference of the continuous state this variable is the time derivative of.
     pub derivative_of: Option<u32>,
+    /// The code table of an Int32 that selects an enumeration ([`Variable::codes`]).
+    pub codes: Option<Codes>,
 }
 
 /// A unit definition with its SI base-unit exponents (kg, m, s) and display units.
@@ -231,6 +233,7 @@ impl Variable {
             range: None,
             description: "",
             derivative_of: None,
+            codes: None,
         }
     }
 
@@ -289,6 +292,7 @@ impl Variable {
         self.kind = Kind::Int32(Some(codes.start()));
         self.range = Some(codes.range());
         self.description = codes.description;
+        self.codes = Some(codes);
         self
     }
 }

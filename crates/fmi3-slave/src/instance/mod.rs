@@ -1,0 +1,137 @@
+//! One FMU instance: the FMI 3.0 Co-Simulation state machine around a model of the `fmi_core`
+//! contract (life cycle in `lifecycle.rs`, values in `values.rs`, the step in `step.rs`,
+//! derivatives in `derivatives.rs`, the FMU state in `snapshot.rs`).
+
+use std::collections::HashSet;
+
+use fmi_core::variables::Variable;
+use fmi_core::{Experiment, Interface, LogCategory};
+
+mod derivatives;
+mod lifecycle;
+mod snapshot;
+mod step;
+mod values;
+pub use step::StepOutcome;
+
+pub use super::logging::Logger;
+pub use super::machine::{allowed, Call, MachineState, Status};
+use super::model_description::{type_name, Fmi3Type, TIME, TIME_REFERENCE};
+use crate::Fmi3Model;
+
+/// A saved FMU state handed to the host as an opaque pointer.
+pub struct SavedState {
+    /// The serialized snapshot.
+    pub blob: Vec<u8>,
+}
+
+/// One instance.
+pub struct Instance<M: Fmi3Model> {
+    /// Logger of this instance.
+    pub logger: Logger,
+    /// State machine.
+    pub state: MachineState,
+    model: M,
+    experiment: Experiment,
+    /// Addresses of the FMU states this instance handed out and has not freed.
+    pub saved_states: HashSet<usize>,
+}
+
+impl<M: Fmi3Model> Instance<M> {
+    /// A fresh Co-Simulation instance.
+    pub fn new(logger: Logger) -> Self {
+        Self {
+            logger,
+            state: MachineState::Instantiated,
+            model: M::new(Interface::CoSimulation),
+            experiment: Experiment::starting_at(0.0),
+            saved_states: HashSet::new(),
+        }
+    }
+
+    /// Logs an error and returns fmi3Error, leaving the instance as it was.
+    #[cold]
+    pub fn error(&self, function: &str, message: &str) -> Status {
+        self.logger
+            .log(LogCategory::Error, &format!("{function}: {message}"));
+        Status::Error
+    }
+
+    /// Checks that `function` may be called now.
+    #[inline]
+    pub fn check(&self, function: &str, mask: u32) -> Call {
+        if self.state.bit() & mask != 0 {
+            return Ok(());
+        }
+        Err(self.refuse_in_state(function))
+    }
+
+    /// A function this FMU does not provide: refused with `why` (fmi3Fatal in state Fatal).
+    pub fn refuse(&self, function: &str, why: &str) -> Status {
+        match self.check(function, allowed::NOT_FATAL) {
+            Err(s) => s,
+            Ok(()) => self.error(function, why),
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn refuse_in_state(&self, function: &str) -> Status {
+        if self.state == MachineState::Fatal {
+            self.logger.log(
+                LogCategory::Error,
+                &format!(
+                    "{function}: the instance is in state Fatal; only fmi3FreeInstance is allowed"
+                ),
+            );
+            return Status::Fatal;
+        }
+        self.error(
+            function,
+            &format!("not allowed in state {}", self.state.name()),
+        )
+    }
+
+    /// After a successful initialization (and before termination).
+    fn initialized(&self) -> bool {
+        self.state == MachineState::StepMode
+    }
+
+    /// The variable `vr` if it has the FMI 3.0 type `ty` (the independent variable `time`,
+    /// [`TIME`], is not in the model's table).
+    fn variable(&self, function: &str, vr: u32, ty: Fmi3Type) -> Call<&'static Variable> {
+        if vr == TIME_REFERENCE && ty == Fmi3Type::Float64 {
+            return Ok(&TIME);
+        }
+        match M::info().variable(vr) {
+            Some(v) if Fmi3Type::of(v) == ty => Ok(v),
+            found => Err(self.refuse_variable(function, vr, ty, found)),
+        }
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn refuse_variable(
+        &self,
+        function: &str,
+        vr: u32,
+        ty: Fmi3Type,
+        found: Option<&Variable>,
+    ) -> Status {
+        let message = match found {
+            None if vr == TIME_REFERENCE => format!(
+                "value reference {vr} (time) is a {}, not a {}",
+                type_name(Fmi3Type::Float64),
+                type_name(ty)
+            ),
+            None => format!("unknown value reference {vr}"),
+            Some(v) => format!(
+                "value reference {vr} ({}) is a {}, not a {}",
+                v.name,
+                type_name(Fmi3Type::of(v)),
+                type_name(ty)
+            ),
+        };
+        self.error(function, &message)
+    }
+}

@@ -57,6 +57,17 @@ pub const fn type_name(ty: Fmi3Type) -> &'static str {
     }
 }
 
+/// The type's name with its article, for messages: `an Int32`, `a Float64`.
+pub fn with_article(ty: Fmi3Type) -> String {
+    let name = type_name(ty);
+    let article = if matches!(ty, Fmi3Type::Int32 | Fmi3Type::Enumeration) {
+        "an"
+    } else {
+        "a"
+    };
+    format!("{article} {name}")
+}
+
 /// Refuses a table this front end cannot render: one that uses [`TIME_REFERENCE`].
 pub fn check(m: &ModelInfo) -> Result<(), String> {
     match m.variable(TIME_REFERENCE) {

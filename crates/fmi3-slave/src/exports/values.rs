@@ -146,7 +146,9 @@ fn no_variables_of(
         Some([]) => Status::Ok,
         Some([vr, ..]) => i.error(
             function,
-            &format!("value reference {vr} is not a {type_name} variable (this FMU has none)"),
+            &format!(
+                "value reference {vr} is not a variable of type {type_name} (this FMU has none)"
+            ),
         ),
         None => i.error(function, "valueReferences is NULL"),
     }

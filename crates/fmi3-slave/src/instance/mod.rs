@@ -16,7 +16,7 @@ pub use step::StepOutcome;
 
 pub use super::logging::Logger;
 pub use super::machine::{allowed, Call, MachineState, Status};
-use super::model_description::{type_name, Fmi3Type, TIME, TIME_REFERENCE};
+use super::model_description::{with_article, Fmi3Type, TIME, TIME_REFERENCE};
 use crate::Fmi3Model;
 
 /// A saved FMU state handed to the host as an opaque pointer.
@@ -120,16 +120,15 @@ impl<M: Fmi3Model> Instance<M> {
     ) -> Status {
         let message = match found {
             None if vr == TIME_REFERENCE => format!(
-                "value reference {vr} (time) is a {}, not a {}",
-                type_name(Fmi3Type::Float64),
-                type_name(ty)
+                "value reference {vr} (time) is a Float64, not {}",
+                with_article(ty)
             ),
             None => format!("unknown value reference {vr}"),
             Some(v) => format!(
-                "value reference {vr} ({}) is a {}, not a {}",
+                "value reference {vr} ({}) is {}, not {}",
                 v.name,
-                type_name(Fmi3Type::of(v)),
-                type_name(ty)
+                with_article(Fmi3Type::of(v)),
+                with_article(ty)
             ),
         };
         self.error(function, &message)

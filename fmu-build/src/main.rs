@@ -265,12 +265,13 @@ print(r["bolster_displacement"][-1], r["sticking"].mean())</pre>
 "#;
 
 const FRICTION_WEDGE3_INTRO: &str = r#"<p>The FrictionWedge model of the FMI 2.0 FMU (the same
-variables, start values and results), as an FMI 3.0 Co-Simulation FMU: <code>fmi3DoStep</code> handles
-every stick/slip event inside the step, exactly as <code>fmi2DoStep</code> does, with the same
-results to the bit. The integer choices are Enumerations (<code>fmi3GetInt64</code>/<code>fmi3SetInt64</code>);
+variables, start values and results), as an FMI 3.0 FMU for Co-Simulation and Model Exchange:
+<code>fmi3DoStep</code> handles every stick/slip event inside the step, exactly as <code>fmi2DoStep</code>
+does, with the same results to the bit; Model Exchange has the states, event indicators (the variables
+<code>event_indicator_0</code>…<code>event_indicator_9</code>) and event iteration of the FMI 2.0 FMU. The integer choices are Enumerations (<code>fmi3GetInt64</code>/<code>fmi3SetInt64</code>);
 the independent variable <code>time</code> has value reference 0. There are no input derivatives in FMI 3.0:
-with <code>excitation_source</code> = 1 the inputs hold their values over a step. Event mode, early
-return, intermediate update and Model Exchange are not provided yet.</p>
+with <code>excitation_source</code> = 1 the inputs hold their values over a step. Co-Simulation's event
+mode, early return and intermediate update are not provided yet.</p>
 "#;
 
 const CAR_BODY_INTRO: &str = r#"<p>A rigid car body in bounce z and pitch θ (front end up) on two center-plate
@@ -331,7 +332,7 @@ fn pack(f: &Fmu, platforms: &[&Platform], standard: Standard) -> Result<PathBuf,
         ),
         Standard::Fmi3 => (
             fmi3_slave::model_description::xml(f.info),
-            "FMI 3.0 Co-Simulation FMU (no event mode or early return yet; see docs/fmi3.md of the project)",
+            "FMI 3.0 FMU for Co-Simulation and Model Exchange (no Co-Simulation event mode or early return yet; see docs/fmi3.md of the project)",
             type3 as fn(&Variable) -> &'static str,
             "fmi3",
         ),

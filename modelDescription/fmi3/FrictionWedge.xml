@@ -1,5 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="3.0" modelName="FrictionWedge" instantiationToken="{7e77057d-b75b-13be-052d-7abad1be091d}" description="Vertical stick-slip dynamics of a three-piece bogie friction-wedge suspension (Lyu et al. 2021), exact at its events" version="0.1.0" generationTool="friction_wedge 0.1.0 (fmi3-slave, fmu-build)" variableNamingConvention="structured">
+  <ModelExchange modelIdentifier="FrictionWedge" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" providesPerElementDependencies="false" needsCompletedIntegratorStep="false" providesEvaluateDiscreteStates="false"/>
   <CoSimulation modelIdentifier="FrictionWedge" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="true" providesAdjointDerivatives="true" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="2" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>
   <UnitDefinitions>
     <Unit name="kg"><BaseUnit kg="1"/></Unit>
@@ -118,6 +119,16 @@
     <Float64 name="der_friction_energy" valueReference="172" description="Friction power: time derivative of friction_energy" causality="local" variability="continuous" initial="calculated" unit="W" derivative="113"/>
     <Float64 name="der_displacement_integral" valueReference="173" description="Time derivative of displacement_integral (Y_b)" causality="local" variability="continuous" initial="calculated" unit="m" derivative="160"/>
     <Float64 name="der_displacement_squared_integral" valueReference="174" description="Time derivative of displacement_squared_integral (Y_b^2)" causality="local" variability="continuous" initial="calculated" unit="m2" derivative="161"/>
+    <Float64 name="event_indicator_0" valueReference="200" description="Event indicator (Model Exchange): an event is a change of sign" causality="local" variability="continuous" initial="calculated"/>
+    <Float64 name="event_indicator_1" valueReference="201" description="Event indicator (Model Exchange): an event is a change of sign" causality="local" variability="continuous" initial="calculated"/>
+    <Float64 name="event_indicator_2" valueReference="202" description="Event indicator (Model Exchange): an event is a change of sign" causality="local" variability="continuous" initial="calculated"/>
+    <Float64 name="event_indicator_3" valueReference="203" description="Event indicator (Model Exchange): an event is a change of sign" causality="local" variability="continuous" initial="calculated"/>
+    <Float64 name="event_indicator_4" valueReference="204" description="Event indicator (Model Exchange): an event is a change of sign" causality="local" variability="continuous" initial="calculated"/>
+    <Float64 name="event_indicator_5" valueReference="205" description="Event indicator (Model Exchange): an event is a change of sign" causality="local" variability="continuous" initial="calculated"/>
+    <Float64 name="event_indicator_6" valueReference="206" description="Event indicator (Model Exchange): an event is a change of sign" causality="local" variability="continuous" initial="calculated"/>
+    <Float64 name="event_indicator_7" valueReference="207" description="Event indicator (Model Exchange): an event is a change of sign" causality="local" variability="continuous" initial="calculated"/>
+    <Float64 name="event_indicator_8" valueReference="208" description="Event indicator (Model Exchange): an event is a change of sign" causality="local" variability="continuous" initial="calculated"/>
+    <Float64 name="event_indicator_9" valueReference="209" description="Event indicator (Model Exchange): an event is a change of sign" causality="local" variability="continuous" initial="calculated"/>
   </ModelVariables>
   <ModelStructure>
     <Output valueReference="100"/>
@@ -190,5 +201,15 @@
     <InitialUnknown valueReference="172"/>
     <InitialUnknown valueReference="173"/>
     <InitialUnknown valueReference="174"/>
+    <EventIndicator valueReference="200"/>
+    <EventIndicator valueReference="201"/>
+    <EventIndicator valueReference="202"/>
+    <EventIndicator valueReference="203"/>
+    <EventIndicator valueReference="204"/>
+    <EventIndicator valueReference="205"/>
+    <EventIndicator valueReference="206"/>
+    <EventIndicator valueReference="207"/>
+    <EventIndicator valueReference="208"/>
+    <EventIndicator valueReference="209"/>
   </ModelStructure>
 </fmiModelDescription>

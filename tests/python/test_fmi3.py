@@ -12,13 +12,14 @@ import struct
 import subprocess
 import zipfile
 from xml.etree import ElementTree
-from ctypes import byref, c_size_t
+from ctypes import byref, c_bool, c_double, c_size_t
 from pathlib import Path
 
 import numpy as np
 import pytest
-from fmpy import read_model_description
-from fmpy.fmi3 import FMU3Slave
+from fmpy import read_model_description, simulate_fmu
+from fmpy.fmi3 import (FMU3Model, FMU3Slave, fmi3ClockUpdateCallback,
+                        fmi3LockPreemptionCallback, fmi3UnlockPreemptionCallback)
 from fmpy.validation import validate_fmu
 from fwtools import FMICallException, Slave
 import fmudriver
@@ -150,10 +151,12 @@ def test_validates_and_describes_the_fmi2_model(md3):
         assert cs.get(flag) == "false", flag
     with zipfile.ZipFile(FMU3) as z:
         assert "binaries/x86_64-linux/FrictionWedge.so" in z.namelist()
-    assert md3.modelExchange is None
+    assert md3.modelExchange.modelIdentifier == "FrictionWedge"
+    assert md3.numberOfEventIndicators == md2.numberOfEventIndicators == 10
     time = [v for v in md3.modelVariables if v.causality == "independent"]
     assert [(v.name, v.valueReference, v.type) for v in time] == [("time", 0, "Float64")]
-    names3 = {v.name: v.valueReference for v in md3.modelVariables if v.name != "time"}
+    names3 = {v.name: v.valueReference for v in md3.modelVariables
+              if v.name != "time" and not v.name.startswith("event_indicator_")}
     assert names3 == {v.name: v.valueReference for v in md2.modelVariables}
     enums = {v.name: v.declaredType.name for v in md3.modelVariables
              if v.type == "Enumeration"}
@@ -239,17 +242,20 @@ def md3_start(md, name):
     return float(next(v.start for v in md.modelVariables if v.name == name))
 
 
-def test_event_mode_and_other_interfaces_are_refused_at_instantiation(md3, unzip3):
+def test_event_mode_and_scheduled_execution_are_refused_at_instantiation(md3, unzip3):
     with pytest.raises(Exception, match="Failed to instantiate"):
         Slave3(unzip3, md3, eventModeUsed=True)
     fmu = FMU3Slave(guid=md3.guid, unzipDirectory=unzip3, modelIdentifier="FrictionWedge",
-                    instanceName="me")
+                    instanceName="se")
     messages = []
     from fmpy.fmi3 import fmi3LogMessageCallback
     cb = fmi3LogMessageCallback(lambda _e, s, c, m: messages.append(m.decode()))
-    assert not fmu.fmi3InstantiateModelExchange(b"me", md3.guid.encode(), b"", False, False,
-                                                None, cb)
-    assert "Co-Simulation only" in messages[-1]
+    assert not fmu.fmi3InstantiateScheduledExecution(
+        b"se", md3.guid.encode(), b"", False, False, None, cb, fmi3ClockUpdateCallback(),
+        fmi3LockPreemptionCallback(), fmi3UnlockPreemptionCallback())
+    assert "no Scheduled Execution" in messages[-1]
+    assert not fmu.fmi3InstantiateModelExchange(b"me", b"{wrong}", b"", False, False, None, cb)
+    assert "does not match" in messages[-1]
     fmu.freeLibrary()
 
 
@@ -334,7 +340,7 @@ def test_directional_adjoint_and_output_derivatives_equal_fmi2(md3, unzip3):
         adj = [s.fmu.getAdjointDerivative(outs, inputs, list(e), nSensitivity=len(inputs))
                for e in np.eye(len(outs))]
         d3 = s.fmu.getOutputDerivatives(outs[:3], [1, 1, 1])
-        assert "not an input" in refused(s, s.fmu.getDirectionalDerivative, outs, outs,
+        assert "is not a known here" in refused(s, s.fmu.getDirectionalDerivative, outs, outs,
                                          [1.0] * len(outs))
     finally:
         s.close()
@@ -385,7 +391,6 @@ def test_contact_loss_action_1_discards_at_the_loss_time_of_fmi2(md3, unzip3):
     """fmi3Discard with terminateSimulation and lastSuccessfulTime the FMI 2.0 FMU's
     fmi2LastSuccessfulTime, to the bit; then only fmi3Terminate goes on."""
     from fmpy.fmi2 import fmi2LastSuccessfulTime
-    from ctypes import c_bool, c_double
     params = {"excitation_frequency": 10.0, "contact_loss_action": 1}
     unzip2 = fmudriver.extract(FMU2).unzipdir
     with Slave(unzip2) as s2:
@@ -410,5 +415,83 @@ def test_contact_loss_action_1_discards_at_the_loss_time_of_fmi2(md3, unzip3):
         assert struct.pack("d", last.value) == struct.pack("d", t2)
         assert "not allowed" in refused(s, s.fmu.doStep, last.value, H)
         assert any("contact_loss_action = 1" in m for _, _, m in s.messages)
+    finally:
+        s.close()
+
+
+# -- Model Exchange ---------------------------------------------------------------------------
+
+ME_CASES = {
+    "default": {},
+    "coulomb_5Hz": {"stick_rule": 1, "excitation_frequency": 5.0},
+    "10mm_inputs_off": {"excitation_amplitude": 0.010, "contact_loss_action": 2},
+}
+
+
+@pytest.mark.parametrize("case", list(ME_CASES))
+@pytest.mark.parametrize("solver", ["CVode", "Euler"])
+def test_model_exchange_equals_the_fmi2_model_exchange_run_bit_for_bit(md3, case, solver):
+    """fmpy integrates both FMUs as Model Exchange with the same solver and settings: one
+    implementation behind both versions, so the same numbers to the bit."""
+    names = ["bolster_displacement", "bolster_velocity", "friction_energy", "stick_count",
+             "sticking"]
+    kw = dict(fmi_type="ModelExchange", solver=solver, relative_tolerance=1e-10,
+              output_interval=1e-3, stop_time=0.4, output=names,
+              start_values=ME_CASES[case])
+    if solver == "Euler":
+        kw["step_size"] = 1e-5
+    r3 = simulate_fmu(str(FMU3), **kw)
+    r2 = simulate_fmu(str(FMU2), **kw)
+    assert len(r3) == len(r2)
+    for n in ["time"] + names:
+        a, b = np.asarray(r3[n], dtype=float), np.asarray(r2[n], dtype=float)
+        assert np.array_equal(bits(a), bits(b)), n
+    assert r3["stick_count"][-1] > 0
+
+
+def test_model_exchange_calls_and_wrong_interface_calls(md3, unzip3):
+    """The indicator variables read what fmi3GetEventIndicators gives; a Co-Simulation
+    function on a Model Exchange instance, a wrong array length, a set of an indicator, and
+    a Model Exchange state or function on a Co-Simulation instance are refused."""
+    vr = {v.name: v.valueReference for v in md3.modelVariables}
+    fmu = FMU3Model(guid=md3.guid, unzipDirectory=unzip3, modelIdentifier="FrictionWedge",
+                    instanceName="me3")
+    messages = []
+    fmu.instantiate(logMessage=lambda _e, s, c, m: messages.append((s, m.decode())))
+    me = type("Log", (), {"errors": lambda self: [m for st, m in messages if st == ERROR]})()
+    try:
+        fmu.enterInitializationMode(startTime=0.0)
+        fmu.exitInitializationMode()
+        assert not any(fmu.updateDiscreteStates()[:2])
+        fmu.enterContinuousTimeMode()
+        assert (fmu.getNumberOfContinuousStates(), fmu.getNumberOfEventIndicators()) == (5, 10)
+        z, x, dx = (c_double * 10)(), (c_double * 5)(), (c_double * 5)()
+        fmu.getEventIndicators(z, 10)
+        indicators = [vr[f"event_indicator_{k}"] for k in range(10)]
+        assert fmu.getFloat64(indicators) == list(z)
+        fmu.getContinuousStates(x, 5)
+        assert list(x)[:2] == fmu.getFloat64([vr["bolster_displacement"],
+                                              vr["bolster_velocity"]])
+        outs = [byref(c_bool()) for _ in range(3)] + [byref(c_double())]
+        assert "is a Co-Simulation function" in refused(
+            me, fmu.fmi3DoStep, fmu.component, 0.0, H, True, *outs)
+        assert "cannot be set" in refused(me, fmu.setFloat64, [indicators[0]], [1.0])
+        assert "nContinuousStates = 4" in refused(me, fmu.setContinuousStates, x, 4)
+        fmu.setTime(1e-3)
+        fmu.setContinuousStates(x, 5)
+        fmu.getContinuousStateDerivatives(dx, 5)
+        assert np.all(np.isfinite(list(dx)))
+        state = fmu.getFMUState()
+        blob = fmu.serializeFMUState(state)
+        fmu.freeFMUState(state)
+    finally:
+        fmu.terminate()
+        fmu.freeInstance()
+    s = Slave3(unzip3, md3).init()
+    try:
+        copy = s.fmu.deserializeFMUState(blob)
+        assert "one of a Model Exchange instance" in refused(s, s.fmu.setFMUState, copy)
+        assert "is a Model Exchange function" in refused(s, s.fmu.fmi3SetTime,
+                                                         s.fmu.component, 0.0)
     finally:
         s.close()

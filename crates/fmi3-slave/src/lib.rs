@@ -1,9 +1,10 @@
-//! The FMI 3.0 front end, Co-Simulation: a generic instance (state machine, value-reference
+//! The FMI 3.0 front end, Co-Simulation and Model Exchange: a generic instance (state machine, value-reference
 //! checks, logging through the host's `logMessage`, FMU state, the C API) driving any
 //! [`Fmi3Model`] of the `fmi_core` contract. It knows nothing of the models it drives: a model
 //! crate invokes [`export_fmi3!`] once in its cdylib to get the 75 `extern "C"` functions of
-//! FMI 3.0. What it does not provide yet (event mode, early return, intermediate update,
-//! Model Exchange, Scheduled Execution, clocks, configuration mode) is refused with a message.
+//! FMI 3.0 (the Model Exchange ones refuse a model that declares no Model Exchange interface).
+//! What it does not provide yet (Co-Simulation's event mode and early return, intermediate
+//! update, Scheduled Execution, clocks, configuration mode) is refused with a message.
 
 pub mod abi;
 #[doc(hidden)]
@@ -16,8 +17,9 @@ pub mod model_description;
 
 pub use functions::FMI3_FUNCTIONS;
 
-/// What the FMI 3.0 front end drives: a model of both interfaces of the contract (only its
-/// Co-Simulation one is driven so far).
+/// What the FMI 3.0 front end drives: a model of both interfaces of the contract (a model
+/// without Model Exchange implements `ModelExchange` with its defaults and declares
+/// `model_exchange: None`).
 pub trait Fmi3Model: fmi_core::CoSimulation + fmi_core::ModelExchange {}
 
 impl<M: fmi_core::CoSimulation + fmi_core::ModelExchange> Fmi3Model for M {}

@@ -1,7 +1,8 @@
-//! The FMI 3.0 Co-Simulation state machine as far as this front end goes: its states, the
-//! states each function may be called in (per-function masks) and the status codes. Event
-//! mode, intermediate update, configuration and reconfiguration mode are never entered (the
-//! functions leading there are refused), so they have no state here yet.
+//! The FMI 3.0 state machine of Co-Simulation and Model Exchange as far as this front end
+//! goes: its states, the states each function may be called in (per-function masks) and the
+//! status codes. Co-Simulation's event mode, intermediate update, configuration and
+//! reconfiguration mode are never entered (the functions leading there are refused), so they
+//! have no state here yet; `EventMode` is Model Exchange's.
 
 use serde::{Deserialize, Serialize};
 
@@ -22,6 +23,10 @@ pub enum MachineState {
     Error,
     /// After a panic or fmi3Fatal: only fmi3FreeInstance.
     Fatal,
+    /// Model Exchange: after initialization or fmi3EnterEventMode.
+    EventMode,
+    /// Model Exchange: between fmi3EnterContinuousTimeMode and the next event.
+    ContinuousTimeMode,
 }
 
 impl MachineState {
@@ -40,6 +45,8 @@ impl MachineState {
             MachineState::Terminated => "Terminated",
             MachineState::Error => "Error",
             MachineState::Fatal => "Fatal",
+            MachineState::EventMode => "EventMode",
+            MachineState::ContinuousTimeMode => "ContinuousTimeMode",
         }
     }
 }
@@ -66,6 +73,8 @@ pub mod allowed {
         S::StepDiscarded,
         S::Terminated,
         S::Error,
+        S::EventMode,
+        S::ContinuousTimeMode,
     ]);
     /// fmi3EnterInitializationMode.
     pub const INSTANTIATED: u32 = m(&[S::Instantiated]);
@@ -74,7 +83,13 @@ pub mod allowed {
     /// fmi3DoStep.
     pub const STEP: u32 = m(&[S::StepMode]);
     /// fmi3Terminate.
-    pub const TERMINATE: u32 = m(&[S::StepMode, S::StepDiscarded, S::Error]);
+    pub const TERMINATE: u32 = m(&[
+        S::StepMode,
+        S::StepDiscarded,
+        S::Error,
+        S::EventMode,
+        S::ContinuousTimeMode,
+    ]);
     /// fmi3Get* of variables, directional and adjoint derivatives.
     pub const GET: u32 = m(&[
         S::InitializationMode,
@@ -82,12 +97,36 @@ pub mod allowed {
         S::StepDiscarded,
         S::Terminated,
         S::Error,
+        S::EventMode,
+        S::ContinuousTimeMode,
     ]);
     /// fmi3Set* of variables (which variables: `Instance::set`).
-    pub const SET: u32 = m(&[S::Instantiated, S::InitializationMode, S::StepMode]);
+    pub const SET: u32 = m(&[
+        S::Instantiated,
+        S::InitializationMode,
+        S::StepMode,
+        S::EventMode,
+        S::ContinuousTimeMode,
+    ]);
     /// fmi3GetOutputDerivatives.
     pub const OUTPUT_DERIVATIVES: u32 =
         m(&[S::StepMode, S::StepDiscarded, S::Terminated, S::Error]);
+    /// fmi3SetTime, fmi3EnterEventMode (Model Exchange).
+    pub const EVENT_OR_CONTINUOUS: u32 = m(&[S::EventMode, S::ContinuousTimeMode]);
+    /// fmi3UpdateDiscreteStates, fmi3EnterContinuousTimeMode.
+    pub const EVENT_MODE: u32 = m(&[S::EventMode]);
+    /// fmi3SetContinuousStates, fmi3CompletedIntegratorStep.
+    pub const CONTINUOUS_TIME_MODE: u32 = m(&[S::ContinuousTimeMode]);
+    /// fmi3GetContinuousStateDerivatives, fmi3GetEventIndicators, fmi3GetContinuousStates.
+    pub const ME_GET: u32 = m(&[S::EventMode, S::ContinuousTimeMode, S::Terminated, S::Error]);
+    /// fmi3GetNominalsOfContinuousStates.
+    pub const NOMINALS: u32 = m(&[
+        S::Instantiated,
+        S::EventMode,
+        S::ContinuousTimeMode,
+        S::Terminated,
+        S::Error,
+    ]);
 }
 
 /// Result of a checked call: `Err(status)` has already been logged.

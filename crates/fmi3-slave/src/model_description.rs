@@ -1,7 +1,8 @@
 //! The FMI 3.0 modelDescription.xml generated from a [`ModelInfo`], the same table the FMI 2.0
 //! one is generated from: Float64, Int32 and Boolean variables, an Int32 that selects codes
-//! ([`Variable::codes`]) as an `Enumeration` of an `EnumerationType`, and the independent
-//! variable `time` ([`TIME`]) that FMI 3.0 requires and the table does not hold.
+//! ([`Variable::codes`]) as an `Enumeration` of an `EnumerationType`, the independent
+//! variable `time` ([`TIME`]) that FMI 3.0 requires and the table does not hold, and for Model
+//! Exchange one variable per event indicator ([`INDICATOR`]).
 
 use std::fmt::Write;
 
@@ -21,6 +22,33 @@ pub static TIME: Variable = Variable::new(
     Causality::Local,
 )
 .about("Simulation time");
+
+/// An event-indicator variable of Model Exchange (FMI 3.0 lists each indicator in
+/// `<ModelStructure>` by the value reference of a variable; the table has none, so the
+/// renderer adds one per indicator, at [`indicator_reference`]).
+pub static INDICATOR: Variable =
+    Variable::new("event indicator", 0, Kind::Float64(None), Causality::Local)
+        .about("Event indicator (Model Exchange): an event is a change of sign");
+
+/// The value reference of event indicator `k`: from the first multiple of 100 above every
+/// value reference of the table.
+pub fn indicator_reference(m: &ModelInfo, k: usize) -> u32 {
+    let max = m
+        .variables
+        .iter()
+        .map(|v| v.value_reference)
+        .max()
+        .unwrap_or(0);
+    (max / 100 + 1) * 100 + k as u32
+}
+
+/// The index of the event indicator with value reference `vr`, if it is one.
+pub fn indicator_index(m: &ModelInfo, vr: u32) -> Option<usize> {
+    let n = m.model_exchange.map_or(0, |me| me.event_indicators);
+    let first = indicator_reference(m, 0);
+    let k = vr.checked_sub(first)? as usize;
+    (k < n).then_some(k)
+}
 
 /// The FMI 3.0 type of a variable, which picks its get and set functions.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -109,6 +137,13 @@ pub fn xml(m: &ModelInfo) -> String {
         m.version,
         escape(m.generation_tool),
     );
+    if m.model_exchange.is_some() {
+        let _ = writeln!(
+            x,
+            r#"  <ModelExchange modelIdentifier="{id}" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="{d}" providesAdjointDerivatives="{d}" providesPerElementDependencies="false" needsCompletedIntegratorStep="false" providesEvaluateDiscreteStates="false"/>"#,
+            d = m.provides_directional_derivative
+        );
+    }
     let _ = writeln!(
         x,
         r#"  <CoSimulation modelIdentifier="{id}" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="{d}" providesAdjointDerivatives="{d}" providesPerElementDependencies="false" canHandleVariableCommunicationStepSize="true" maxOutputDerivativeOrder="{}" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" hasEventMode="false" providesEvaluateDiscreteStates="false"/>"#,
@@ -139,6 +174,14 @@ pub fn xml(m: &ModelInfo) -> String {
     );
     for v in m.variables {
         variable(&mut x, v);
+    }
+    for k in 0..m.model_exchange.map_or(0, |me| me.event_indicators) {
+        let _ = writeln!(
+            x,
+            r#"    <Float64 name="event_indicator_{k}" valueReference="{}" description="{}" causality="local" variability="continuous" initial="calculated"/>"#,
+            indicator_reference(m, k),
+            INDICATOR.description
+        );
     }
     let _ = writeln!(x, "  </ModelVariables>");
     model_structure(&mut x, m);
@@ -312,5 +355,9 @@ fn model_structure(x: &mut String, m: &ModelInfo) {
         ) || v.derivative_of.is_some()
             || is_state(v)
     });
+    for k in 0..m.model_exchange.map_or(0, |me| me.event_indicators) {
+        let vr = indicator_reference(m, k);
+        let _ = writeln!(x, r#"    <EventIndicator valueReference="{vr}"/>"#);
+    }
     let _ = writeln!(x, "  </ModelStructure>");
 }

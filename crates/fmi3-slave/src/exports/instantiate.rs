@@ -1,8 +1,9 @@
-//! fmi3InstantiateCoSimulation (the only interface so far), the refused
-//! fmi3InstantiateModelExchange and fmi3InstantiateScheduledExecution, fmi3FreeInstance.
+//! fmi3InstantiateCoSimulation, fmi3InstantiateModelExchange, the refused
+//! fmi3InstantiateScheduledExecution, fmi3FreeInstance.
 
 use super::*;
 use crate::instance::Logger;
+use fmi_core::Interface;
 
 /// Logs `message` through the host's callback (if any) and returns NULL.
 fn refuse_instance(logger: &Logger, function: &str, message: &str) -> fmi3Instance {
@@ -80,38 +81,48 @@ pub unsafe fn fmi3InstantiateCoSimulation<M: Fmi3Model>(
         // earlyReturnAllowed: FMI allows an FMU never to return early, which this one does
         // not yet (mightReturnEarlyFromDoStep="false").
         let _ = earlyReturnAllowed;
-        let inst = Box::into_raw(Box::new(Instance::<M>::new(logger)));
-        match LIVE.lock() {
-            Ok(mut s) => {
-                s.insert(inst as usize);
-                inst as fmi3Instance
-            }
-            Err(_) => {
-                // SAFETY: just created above, never shared.
-                drop(unsafe { Box::from_raw(inst) });
-                std::ptr::null_mut()
-            }
-        }
+        register(Instance::<M>::new(logger, Interface::CoSimulation))
     }));
     r.unwrap_or(std::ptr::null_mut())
 }
 
+/// Puts `instance` among the live ones and hands out its address.
+fn register<M: Fmi3Model>(instance: Instance<M>) -> fmi3Instance {
+    let inst = Box::into_raw(Box::new(instance));
+    match LIVE.lock() {
+        Ok(mut s) => {
+            s.insert(inst as usize);
+            inst as fmi3Instance
+        }
+        Err(_) => {
+            // SAFETY: just created above, never shared.
+            drop(unsafe { Box::from_raw(inst) });
+            std::ptr::null_mut()
+        }
+    }
+}
+
 pub unsafe fn fmi3InstantiateModelExchange<M: Fmi3Model>(
-    _instanceName: fmi3String,
-    _instantiationToken: fmi3String,
+    instanceName: fmi3String,
+    instantiationToken: fmi3String,
     _resourcePath: fmi3String,
     _visible: fmi3Boolean,
     loggingOn: fmi3Boolean,
     instanceEnvironment: fmi3InstanceEnvironment,
     logMessage: fmi3LogMessageCallback,
 ) -> fmi3Instance {
+    const F: &str = "fmi3InstantiateModelExchange";
     let r = catch_unwind(AssertUnwindSafe(|| {
         let logger = Logger::new(logMessage, instanceEnvironment, loggingOn);
-        refuse_instance(
-            &logger,
-            "fmi3InstantiateModelExchange",
-            "this FMI 3.0 FMU supports Co-Simulation only (Model Exchange: the FMI 2.0 FMU)",
-        )
+        let checked =
+            unsafe { common_checks::<M>(F, &logger, logMessage, instanceName, instantiationToken) };
+        if checked.is_err() {
+            return std::ptr::null_mut();
+        }
+        if M::info().model_exchange.is_none() {
+            return refuse_instance(&logger, F, "this FMU supports Co-Simulation only");
+        }
+        register(Instance::<M>::new(logger, Interface::ModelExchange))
     }));
     r.unwrap_or(std::ptr::null_mut())
 }
@@ -133,7 +144,7 @@ pub unsafe fn fmi3InstantiateScheduledExecution<M: Fmi3Model>(
         refuse_instance(
             &logger,
             "fmi3InstantiateScheduledExecution",
-            "this FMI 3.0 FMU supports Co-Simulation only (no Scheduled Execution)",
+            "this FMU has no Scheduled Execution interface (Co-Simulation and Model Exchange only)",
         )
     }));
     r.unwrap_or(std::ptr::null_mut())

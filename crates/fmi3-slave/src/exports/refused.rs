@@ -1,15 +1,14 @@
-//! The functions of what this FMU does not provide (yet): event mode, clocks, configuration
-//! mode, Scheduled Execution, Model Exchange, per-element dependencies. Each refuses with
+//! The functions of what this FMU does not provide (yet): Co-Simulation's event mode, clocks,
+//! configuration mode, Scheduled Execution, per-element dependencies. Each refuses with
 //! fmi3Error and a message naming what is missing, and changes nothing.
 
 use super::*;
 
-const NO_EVENT_MODE: &str =
+/// Why a Co-Simulation instance refuses the event-mode functions.
+pub(super) const NO_EVENT_MODE: &str =
     "this FMU has no event mode yet (hasEventMode=\"false\"): events are handled inside fmi3DoStep";
 const NO_CLOCKS: &str = "this FMU has no clocks";
 const NO_CONFIGURATION: &str = "this FMU has no structural parameters (no configuration mode)";
-const CO_SIMULATION_ONLY: &str =
-    "a Model Exchange function; this FMI 3.0 FMU supports Co-Simulation only";
 const NO_DEPENDENCIES: &str = "not provided (providesPerElementDependencies=\"false\"): \
      <ModelStructure> lists the unknowns without their dependencies";
 
@@ -22,15 +21,6 @@ macro_rules! refused {
 }
 
 refused! {
-    fn fmi3EnterEventMode() => NO_EVENT_MODE;
-    fn fmi3UpdateDiscreteStates(
-        a: *mut fmi3Boolean,
-        b: *mut fmi3Boolean,
-        c: *mut fmi3Boolean,
-        d: *mut fmi3Boolean,
-        e: *mut fmi3Boolean,
-        f: *mut fmi3Float64,
-    ) => NO_EVENT_MODE;
     fn fmi3EnterStepMode() => NO_EVENT_MODE;
     fn fmi3EvaluateDiscreteStates() => NO_CLOCKS;
     fn fmi3GetClock(a: *const fmi3ValueReference, n: usize, v: *mut fmi3Clock) => NO_CLOCKS;
@@ -75,20 +65,6 @@ refused! {
     fn fmi3ActivateModelPartition(c: fmi3ValueReference, t: fmi3Float64) => NO_CLOCKS;
     fn fmi3EnterConfigurationMode() => NO_CONFIGURATION;
     fn fmi3ExitConfigurationMode() => NO_CONFIGURATION;
-    fn fmi3EnterContinuousTimeMode() => CO_SIMULATION_ONLY;
-    fn fmi3CompletedIntegratorStep(
-        n: fmi3Boolean,
-        e: *mut fmi3Boolean,
-        t: *mut fmi3Boolean,
-    ) => CO_SIMULATION_ONLY;
-    fn fmi3SetTime(t: fmi3Float64) => CO_SIMULATION_ONLY;
-    fn fmi3SetContinuousStates(x: *const fmi3Float64, n: usize) => CO_SIMULATION_ONLY;
-    fn fmi3GetContinuousStateDerivatives(x: *mut fmi3Float64, n: usize) => CO_SIMULATION_ONLY;
-    fn fmi3GetEventIndicators(x: *mut fmi3Float64, n: usize) => CO_SIMULATION_ONLY;
-    fn fmi3GetContinuousStates(x: *mut fmi3Float64, n: usize) => CO_SIMULATION_ONLY;
-    fn fmi3GetNominalsOfContinuousStates(x: *mut fmi3Float64, n: usize) => CO_SIMULATION_ONLY;
-    fn fmi3GetNumberOfEventIndicators(n: *mut usize) => CO_SIMULATION_ONLY;
-    fn fmi3GetNumberOfContinuousStates(n: *mut usize) => CO_SIMULATION_ONLY;
     fn fmi3GetNumberOfVariableDependencies(vr: fmi3ValueReference, n: *mut usize)
         => NO_DEPENDENCIES;
     fn fmi3GetVariableDependencies(

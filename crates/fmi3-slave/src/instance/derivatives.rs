@@ -1,6 +1,7 @@
 //! fmi3GetDirectionalDerivative and fmi3GetAdjointDerivative from the model's exact partial
-//! derivatives (`Model::partial_derivative`): unknowns are the Float64 outputs, knowns the
-//! Float64 inputs (Co-Simulation). A refused call writes nothing.
+//! derivatives (`Model::partial_derivative`): unknowns are the Float64 outputs (and in Model
+//! Exchange the state derivatives), knowns the Float64 inputs (and in Model Exchange the
+//! continuous states). A refused call writes nothing.
 
 use fmi_core::variables::Causality;
 
@@ -13,17 +14,20 @@ impl<M: Fmi3Model> Instance<M> {
         if !M::info().provides_directional_derivative {
             return Err(self.error(function, "not provided by this model"));
         }
-        for (&vr, causality, what) in unknowns
-            .iter()
-            .map(|vr| (vr, Causality::Output, "an output"))
-            .chain(knowns.iter().map(|vr| (vr, Causality::Input, "an input")))
-        {
+        let me = self.interface == Interface::ModelExchange;
+        let is_state = |vr: u32| M::info().derivatives().any(|d| d.derivative_of == Some(vr));
+        for &vr in unknowns {
             let v = self.variable(function, vr, Fmi3Type::Float64)?;
-            if v.causality != causality || std::ptr::eq(v, &TIME) {
-                return Err(self.error(
-                    function,
-                    &format!("{} is not {what} (Float64 outputs are the unknowns, Float64 inputs the knowns)", v.name),
-                ));
+            let ok = v.causality == Causality::Output || me && v.derivative_of.is_some();
+            if !ok || std::ptr::eq(v, &TIME) || std::ptr::eq(v, &INDICATOR) {
+                return Err(self.not_allowed(function, v.name, "an unknown", me));
+            }
+        }
+        for &vr in knowns {
+            let v = self.variable(function, vr, Fmi3Type::Float64)?;
+            let ok = v.causality == Causality::Input || me && is_state(vr);
+            if !ok || std::ptr::eq(v, &TIME) || std::ptr::eq(v, &INDICATOR) {
+                return Err(self.not_allowed(function, v.name, "a known", me));
             }
         }
         let mut j = vec![vec![0.0; knowns.len()]; unknowns.len()];
@@ -36,6 +40,17 @@ impl<M: Fmi3Model> Instance<M> {
             }
         }
         Ok(j)
+    }
+
+    #[cold]
+    fn not_allowed(&self, function: &str, name: &str, what: &str, me: bool) -> Status {
+        let rule = if me {
+            "Float64 outputs and state derivatives are the unknowns, Float64 inputs and \
+             continuous states the knowns"
+        } else {
+            "Float64 outputs are the unknowns, Float64 inputs the knowns"
+        };
+        self.error(function, &format!("{name} is not {what} here ({rule})"))
     }
 
     /// The checked seed, then `out` from `f(J, seed)` if every entry is finite.

@@ -64,7 +64,10 @@ impl<M: Fmi3Model> Instance<M> {
             .and_then(|()| self.model.check_outputs());
         match result {
             Ok(()) => {
-                self.state = MachineState::StepMode;
+                self.state = match self.interface {
+                    Interface::CoSimulation => MachineState::StepMode,
+                    Interface::ModelExchange => MachineState::EventMode,
+                };
                 Status::Ok
             }
             Err(e) => {
@@ -89,7 +92,7 @@ impl<M: Fmi3Model> Instance<M> {
         if let Err(s) = self.check("fmi3Reset", allowed::NOT_FATAL) {
             return s;
         }
-        self.model = M::new(Interface::CoSimulation);
+        self.model = M::new(self.interface);
         self.state = MachineState::Instantiated;
         self.experiment = Experiment::starting_at(0.0);
         Status::Ok

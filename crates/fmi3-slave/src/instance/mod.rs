@@ -9,6 +9,7 @@ use fmi_core::{Experiment, Interface, LogCategory};
 
 mod derivatives;
 mod lifecycle;
+mod model_exchange;
 mod snapshot;
 mod step;
 mod values;
@@ -16,7 +17,8 @@ pub use step::StepOutcome;
 
 pub use super::logging::Logger;
 pub use super::machine::{allowed, Call, MachineState, Status};
-use super::model_description::{with_article, Fmi3Type, TIME, TIME_REFERENCE};
+use super::model_description::TIME_REFERENCE;
+use super::model_description::{indicator_index, with_article, Fmi3Type, INDICATOR, TIME};
 use crate::Fmi3Model;
 
 /// A saved FMU state handed to the host as an opaque pointer.
@@ -31,6 +33,8 @@ pub struct Instance<M: Fmi3Model> {
     pub logger: Logger,
     /// State machine.
     pub state: MachineState,
+    /// The interface it was instantiated for.
+    interface: Interface,
     model: M,
     experiment: Experiment,
     /// Addresses of the FMU states this instance handed out and has not freed.
@@ -38,12 +42,13 @@ pub struct Instance<M: Fmi3Model> {
 }
 
 impl<M: Fmi3Model> Instance<M> {
-    /// A fresh Co-Simulation instance.
-    pub fn new(logger: Logger) -> Self {
+    /// A fresh instance for `interface`.
+    pub fn new(logger: Logger, interface: Interface) -> Self {
         Self {
             logger,
             state: MachineState::Instantiated,
-            model: M::new(Interface::CoSimulation),
+            interface,
+            model: M::new(interface),
             experiment: Experiment::starting_at(0.0),
             saved_states: HashSet::new(),
         }
@@ -94,7 +99,30 @@ impl<M: Fmi3Model> Instance<M> {
 
     /// After a successful initialization (and before termination).
     fn initialized(&self) -> bool {
-        self.state == MachineState::StepMode
+        matches!(
+            self.state,
+            MachineState::StepMode | MachineState::EventMode | MachineState::ContinuousTimeMode
+        )
+    }
+
+    /// The interface the instance was instantiated for.
+    pub fn interface(&self) -> Interface {
+        self.interface
+    }
+
+    /// Checks that the instance was instantiated for `interface`, the interface of `function`.
+    pub fn interface_is(&self, interface: Interface, function: &str) -> Call {
+        if self.interface == interface {
+            return Ok(());
+        }
+        Err(self.refuse(
+            function,
+            &format!(
+                "{function} is a {} function; this instance is {}",
+                interface_name(interface),
+                interface_name(self.interface)
+            ),
+        ))
     }
 
     /// The variable `vr` if it has the FMI 3.0 type `ty` (the independent variable `time`,
@@ -102,6 +130,9 @@ impl<M: Fmi3Model> Instance<M> {
     fn variable(&self, function: &str, vr: u32, ty: Fmi3Type) -> Call<&'static Variable> {
         if vr == TIME_REFERENCE && ty == Fmi3Type::Float64 {
             return Ok(&TIME);
+        }
+        if indicator_index(M::info(), vr).is_some() && ty == Fmi3Type::Float64 {
+            return Ok(&INDICATOR);
         }
         match M::info().variable(vr) {
             Some(v) if Fmi3Type::of(v) == ty => Ok(v),
@@ -132,5 +163,13 @@ impl<M: Fmi3Model> Instance<M> {
             ),
         };
         self.error(function, &message)
+    }
+}
+
+/// The interface's name in messages.
+pub fn interface_name(interface: Interface) -> &'static str {
+    match interface {
+        Interface::CoSimulation => "Co-Simulation",
+        Interface::ModelExchange => "Model Exchange",
     }
 }

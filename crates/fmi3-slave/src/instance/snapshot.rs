@@ -14,6 +14,7 @@ pub const STATE_FORMAT_VERSION: u16 = 3;
 /// What a saved FMU state holds besides the model.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 struct Snapshot {
+    interface: Interface,
     machine: MachineState,
     start_time: f64,
     stop_time: Option<f64>,
@@ -30,6 +31,7 @@ impl<M: Fmi3Model> Instance<M> {
     /// Serializes the complete instance state.
     pub fn snapshot(&self) -> Vec<u8> {
         let snap = Snapshot {
+            interface: self.interface,
             machine: self.state,
             start_time: self.experiment.start_time,
             stop_time: self.experiment.stop_time,
@@ -64,6 +66,14 @@ impl<M: Fmi3Model> Instance<M> {
     /// Restores a blob (checked first: a bad blob leaves the instance as it was).
     pub fn restore(&mut self, function: &str, blob: &[u8]) -> Status {
         match Self::check_snapshot(blob) {
+            Ok((_, snap)) if snap.interface != self.interface => self.error(
+                function,
+                &format!(
+                    "the FMU state is one of a {} instance, this instance is {}",
+                    interface_name(snap.interface),
+                    interface_name(self.interface)
+                ),
+            ),
             Ok((model, snap)) => {
                 self.model = model;
                 self.state = snap.machine;

@@ -45,7 +45,10 @@ impl<M: Fmi3Model> Instance<M> {
     /// does; a refused step leaves the model as it was.
     pub fn do_step(&mut self, tc: f64, h: f64, outcome: &mut StepOutcome) -> Status {
         const F: &str = "fmi3DoStep";
-        if let Err(s) = self.check(F, allowed::STEP) {
+        let checked = self
+            .interface_is(Interface::CoSimulation, F)
+            .and_then(|()| self.check(F, allowed::STEP));
+        if let Err(s) = checked {
             return s;
         }
         let h_eff = match self.step_length(tc, h) {
@@ -94,7 +97,10 @@ impl<M: Fmi3Model> Instance<M> {
     /// fmi3GetOutputDerivatives.
     pub fn output_derivatives(&self, vrs: &[u32], orders: &[i32], out: &mut [f64]) -> Status {
         const F: &str = "fmi3GetOutputDerivatives";
-        if let Err(s) = self.check(F, allowed::OUTPUT_DERIVATIVES) {
+        let checked = self
+            .interface_is(Interface::CoSimulation, F)
+            .and_then(|()| self.check(F, allowed::OUTPUT_DERIVATIVES));
+        if let Err(s) = checked {
             return s;
         }
         let max = M::info().max_output_derivative_order as i32;

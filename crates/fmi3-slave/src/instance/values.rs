@@ -4,7 +4,7 @@
 use fmi_core::variables::Causality;
 
 use super::*;
-use crate::model_description::TIME_REFERENCE;
+use crate::model_description::{indicator_index, TIME_REFERENCE};
 
 impl<M: Fmi3Model> Instance<M> {
     /// fmi3Get{Float64,Int32,Int64,Boolean} for the variables of FMI 3.0 type `ty`.
@@ -32,13 +32,17 @@ impl<M: Fmi3Model> Instance<M> {
         Status::Ok
     }
 
-    /// The time or a Float64 variable (the read of fmi3GetFloat64).
+    /// The time, an event indicator or a Float64 variable (the read of fmi3GetFloat64).
     pub fn float64(model: &M, vr: u32) -> Result<f64, String> {
         if vr == TIME_REFERENCE {
-            Ok(model.time())
-        } else {
-            model.get_float64(vr)
+            return Ok(model.time());
         }
+        if let Some(k) = indicator_index(M::info(), vr) {
+            let mut z = vec![0.0; Self::indicators_count()];
+            model.event_indicators(&mut z)?;
+            return Ok(z[k]);
+        }
+        model.get_float64(vr)
     }
 
     /// fmi3Set{Float64,Int32,Int64,Boolean} for the variables of FMI 3.0 type `ty`.

@@ -458,13 +458,20 @@ fn run() -> Result<Vec<PathBuf>, String> {
     for f in &chosen3 {
         packed.push(pack(f, &platforms, Standard::Fmi3)?);
     }
-    eprintln!(
-        "fmu-build: packed {} for {}",
-        chosen
-            .iter()
+    let names = |fmus: &[&Fmu]| {
+        fmus.iter()
             .map(|f| f.info.model_identifier)
             .collect::<Vec<_>>()
-            .join(", "),
+            .join(", ")
+    };
+    let fmi3 = if chosen3.is_empty() {
+        String::new()
+    } else {
+        format!(" and FMI 3.0 {}", names(&chosen3))
+    };
+    eprintln!(
+        "fmu-build: packed FMI 2.0 {}{fmi3} for {}",
+        names(&chosen),
         platforms
             .iter()
             .map(|p| p.folder)

@@ -7,8 +7,11 @@ the same scenarios: the end state of the paper's cases and of the companions' ru
 log, and the serialized FMU state at 1 s. The reports are compared across platforms, to
 rounding for Reals, exactly for the rest: a state saved by the win64 or aarch64 binary
 restores in the linux64 one, and a linux64 state in each of them, serializing again to the
-same bytes. The packed binaries themselves are checked too: the three platform folders of
-every FMU, exactly the 44 fmi2 functions exported, no DLL beyond Windows' own.
+same bytes. The FMI 3.0 FMU's binaries (target/fmu/fmi3/FrictionWedge.fmu, reported as
+``FrictionWedge-fmi3``) run the FrictionWedge cases the same way, and on linux64 give the FMI 2.0
+FMU's outputs to the bit. The packed binaries themselves are checked too: the three platform
+folders of every FMU, exactly the 44 fmi2 functions exported, no DLL beyond Windows' own (the
+FMI 3.0 binaries' 75 exports are checked by test_fmi3.py).
 """
 
 from __future__ import annotations
@@ -29,6 +32,9 @@ import fmudriver
 ROOT = fmudriver.ROOT
 TARGET = fmudriver.FMU_DIR.parent
 FMUS = ("FrictionWedge", "CarBody", "TrackIrregularity")
+#: The report's name of the FMI 3.0 FMU; every FMU of a report.
+FMI3 = "FrictionWedge-fmi3"
+REPORTED = (*FMUS, FMI3)
 HOST_TRIPLE = "x86_64-unknown-linux-gnu"
 #: folder: (Rust target, binary extension, runner or None, host program name)
 PLATFORMS = {
@@ -229,6 +235,15 @@ def test_identity_and_resource_location(reports):
             uri = reports[p]["fmu"][(fmu, "resource_uri")]
             assert "h%C3%B4te-%CE%BC" in uri, uri
             assert re.match(r"file:///[A-Za-z]:/" if p == "win64" else "file:///[^/]", uri), uri
+    md3 = zipfile.ZipFile(fmudriver.FMU_DIR / "fmi3" / "FrictionWedge.fmu").read(
+        "modelDescription.xml").decode()
+    token = re.search(r'instantiationToken="([^"]+)"', md3)[1]
+    for p in PLATFORMS:
+        assert reports[p]["fmu"][(FMI3, "instantiation_token")] == token
+        assert reports[p]["fmu"][(FMI3, "version")] == "3.0"
+        path = reports[p]["fmu"][(FMI3, "resource_path")]
+        assert "h\u00f4te-\u03bc" in path, path
+        assert re.match(r"[A-Za-z]:\\.*\\$" if p == "win64" else "/.*/$", path), path
 
 
 @pytest.mark.parametrize("platform", CROSS)
@@ -260,7 +275,7 @@ def test_state_restores_across_platforms(reports, saver, restorer):
     save = reports[saver]
     scale = scales(reports["linux64"])
     keys = [k for k in rep["reserialized"] if k[1] == saver]
-    assert len(keys) == len(FMUS)
+    assert len(keys) == len(REPORTED)
     for case, _ in keys:
         assert rep["reserialized"][(case, saver)], f"{restorer} re-serializes {saver}'s " \
             f"{case} state to other bytes"
@@ -275,3 +290,17 @@ def test_state_restores_across_platforms(reports, saver, restorer):
         own = reports["linux64" if restorer == "linux64" else restorer]["end"]
         differences(end, {k: x for k, x in own.items() if k[0] == case}, scale,
                     f"{saver} -> {restorer} at 2 s vs {restorer}'s own run")
+
+
+def test_fmi3_is_bit_identical_to_fmi2_on_linux64(reports):
+    """The FMI 3.0 Co-Simulation FMU is the FMI 2.0 one to the bit by design: every output of
+    every case at every traced step, at the save and at the end, and the event log."""
+    rep = reports["linux64"]
+    for kind in ("end", "trace", "saved"):
+        fmi2 = {k: v for k, v in rep[kind].items() if k[0].startswith("FrictionWedge/")}
+        fmi3 = {(c.replace(FMI3, "FrictionWedge", 1), var): v for (c, var), v in rep[kind].items()
+                if c.startswith(f"{FMI3}/")}
+        assert fmi2 and fmi3 == fmi2, kind
+    for case, msgs in rep["message"].items():
+        if case.startswith(f"{FMI3}/") and " from " not in case:
+            assert msgs == rep["message"][case.replace(FMI3, "FrictionWedge", 1)], case

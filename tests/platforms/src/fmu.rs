@@ -73,6 +73,12 @@ pub type Message = (Status, String, String);
 pub struct Log(Mutex<Vec<Message>>);
 
 impl Log {
+    pub fn push(&self, m: Message) {
+        if let Ok(mut g) = self.0.lock() {
+            g.push(m);
+        }
+    }
+
     pub fn take(&self) -> Vec<Message> {
         match self.0.lock() {
             Ok(mut g) => std::mem::take(&mut *g),
@@ -181,7 +187,7 @@ impl Drop for Fmu {
 }
 
 /// The value of attribute `name` in the element text `elem`.
-fn attr(elem: &str, name: &str) -> Option<String> {
+pub fn attr(elem: &str, name: &str) -> Option<String> {
     let key = format!(" {name}=\"");
     let start = elem.find(&key)? + key.len();
     let len = elem[start..].find('"')?;

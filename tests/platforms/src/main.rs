@@ -8,6 +8,8 @@
 //!   at 7 Hz with the two-face stick rule and with the paper's RK4, and driven through its
 //!   side-frame and force inputs; every output every 50 steps and at the end, and every
 //!   logged message (the event log);
+//! - FrictionWedge-fmi3: the same cases through the FMI 3.0 FMU's binary of this platform
+//!   (target/fmu/fmi3/FrictionWedge.fmu, [`fmu3`]), its outputs under the FMI 2.0 type names;
 //! - CarBody driven by piecewise-linear bolster motions, TrackIrregularity as it is;
 //! - per FMU, the serialized FMU state at 1 s (a `.blob` file) and the run on to 2 s; with
 //!   `--restore <dir>` (another platform's report directory), each of its blobs restored in
@@ -19,12 +21,16 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod fmu;
+mod fmu3;
+mod slave3;
 
 use std::ffi::{c_char, c_int};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use fmu::{c_str, Component, Fmu, Log, OK, PLATFORM};
+use fmu3::Fmu3;
+use slave3::Instance3;
 
 const H: f64 = 1e-3;
 const STEPS: usize = 2000;
@@ -159,7 +165,11 @@ const TRACK: &[Case] = &[Case {
     inputs: no_inputs,
 }];
 
-/// The FMUs and their cases; the state is saved at 1 s in the first case of each.
+/// The report's name of the FMI 3.0 FMU (target/fmu/fmi3/FrictionWedge.fmu), run with the
+/// FrictionWedge cases.
+const FMI3_ID: &str = "FrictionWedge-fmi3";
+
+/// The FMI 2.0 FMUs and their cases; the state is saved at 1 s in the first case of each.
 const FMUS: [(&str, &[Case]); 3] = [
     ("FrictionWedge", FRICTION_WEDGE),
     ("CarBody", CAR_BODY),
@@ -174,7 +184,63 @@ fn check(status: c_int, what: &str) -> Result<(), String> {
     }
 }
 
-/// One instance with its log.
+/// An instance of either FMI version, as the scenarios drive it.
+pub trait Slave {
+    /// Sets Reals (Float64) and Integers (Enumerations in FMI 3.0) by name.
+    fn set(&self, reals: &[(&str, f64)], integers: &[(&str, c_int)]) -> Result<(), String>;
+    /// Sets up the experiment from 0 to `stop_time` and enters initialization mode.
+    fn enter_initialization(&self, stop_time: f64) -> Result<(), String>;
+    fn exit_initialization(&self) -> Result<(), String>;
+    /// One step from `t`: its status, or why it is not a result.
+    fn step(&self, t: f64, h: f64) -> Result<c_int, String>;
+    /// Every output, one report line each: `<prefix>\t<name>\t<type>\t<value>` (Reals as
+    /// the hexadecimal bits).
+    fn outputs(&self, prefix: &str, out: &mut String) -> Result<(), String>;
+    fn log(&self) -> &Log;
+    fn serialize(&self) -> Result<Vec<u8>, String>;
+    fn restore(&self, bytes: &[u8]) -> Result<(), String>;
+}
+
+fn initialize(s: &impl Slave, case: &Case) -> Result<(), String> {
+    s.enter_initialization(STEPS as f64 * H)?;
+    s.set(case.reals, case.integers)?;
+    s.set(&(case.inputs)(0.0), &[])?;
+    s.exit_initialization()
+}
+
+/// Steps `from..to` with the case's inputs, recording every output each [`TRACE_EVERY`]
+/// steps (`trace\t<case>@<step>` lines).
+fn run(
+    s: &impl Slave,
+    case: &str,
+    inputs: Inputs,
+    (from, to): (usize, usize),
+    out: &mut String,
+) -> Result<(), String> {
+    for k in from..to {
+        let t = k as f64 * H;
+        s.set(&inputs(t), &[])?;
+        let status = s.step(t, H)?;
+        // A warning (contact loss at 10 Hz) is a result too: it is in the log.
+        if status != OK && status != 1 {
+            return Err(format!("{case}: DoStep({t}) returned {status}"));
+        }
+        if (k + 1) % TRACE_EVERY == 0 {
+            s.outputs(&format!("trace\t{case}@{}", k + 1), out)?;
+        }
+    }
+    Ok(())
+}
+
+/// The log since the last call: `message\t<prefix>\t<status>\t<category>\t<text>`.
+fn messages(s: &impl Slave, prefix: &str, out: &mut String) {
+    for (status, category, text) in s.log().take() {
+        let text = text.replace(['\t', '\n'], " ");
+        let _ = writeln!(out, "message\t{prefix}\t{status}\t{category}\t{text}");
+    }
+}
+
+/// One FMI 2.0 instance with its log.
 struct Instance<'a> {
     fmu: &'a Fmu,
     c: Component,
@@ -201,7 +267,9 @@ impl<'a> Instance<'a> {
         )?;
         Ok(inst)
     }
+}
 
+impl Slave for Instance<'_> {
     fn set(&self, reals: &[(&str, f64)], integers: &[(&str, c_int)]) -> Result<(), String> {
         for (name, v) in reals {
             let vr = self.fmu.vr(name)?;
@@ -216,55 +284,33 @@ impl<'a> Instance<'a> {
         Ok(())
     }
 
-    fn initialize(&self, case: &Case) -> Result<(), String> {
+    fn enter_initialization(&self, stop_time: f64) -> Result<(), String> {
         let f = &self.fmu.f;
         // SAFETY: a live instance.
         check(
-            unsafe { (f.SetupExperiment)(self.c, 0, 0.0, 0.0, 1, STEPS as f64 * H) },
+            unsafe { (f.SetupExperiment)(self.c, 0, 0.0, 0.0, 1, stop_time) },
             "fmi2SetupExperiment",
         )?;
         // SAFETY: as above.
         check(
             unsafe { (f.EnterInitializationMode)(self.c) },
             "fmi2EnterInitializationMode",
-        )?;
-        self.set(case.reals, case.integers)?;
-        self.set(&(case.inputs)(0.0), &[])?;
-        // SAFETY: as above.
+        )
+    }
+
+    fn exit_initialization(&self) -> Result<(), String> {
+        // SAFETY: a live instance.
         check(
-            unsafe { (f.ExitInitializationMode)(self.c) },
+            unsafe { (self.fmu.f.ExitInitializationMode)(self.c) },
             "fmi2ExitInitializationMode",
         )
     }
 
-    /// Steps `from..to` with the case's inputs, recording every output each [`TRACE_EVERY`]
-    /// steps (`trace\t<case>@<step>` lines).
-    fn run(
-        &self,
-        case: &str,
-        inputs: Inputs,
-        from: usize,
-        to: usize,
-        out: &mut String,
-    ) -> Result<(), String> {
-        for k in from..to {
-            let t = k as f64 * H;
-            self.set(&inputs(t), &[])?;
-            // SAFETY: a live instance.
-            let s = unsafe { (self.fmu.f.DoStep)(self.c, t, H, 1) };
-            // fmi2Warning (contact loss at 10 Hz) is a result too: it is in the log.
-            if s != OK && s != 1 {
-                return Err(format!("{case}: fmi2DoStep({t}) returned {s}"));
-            }
-            if (k + 1) % TRACE_EVERY == 0 {
-                self.outputs(&format!("trace\t{case}@{}", k + 1), out)?;
-            }
-        }
-        Ok(())
+    fn step(&self, t: f64, h: f64) -> Result<c_int, String> {
+        // SAFETY: a live instance.
+        Ok(unsafe { (self.fmu.f.DoStep)(self.c, t, h, 1) })
     }
 
-    /// Every output, one report line each: `<prefix>\t<name>\t<type>\t<value>` (Reals as the
-    /// hexadecimal bits).
     fn outputs(&self, prefix: &str, out: &mut String) -> Result<(), String> {
         for v in self.fmu.vars.iter().filter(|v| v.causality == "output") {
             let value = match v.ty.as_str() {
@@ -295,12 +341,8 @@ impl<'a> Instance<'a> {
         Ok(())
     }
 
-    /// The log since the last call: `message\t<prefix>\t<status>\t<category>\t<text>`.
-    fn messages(&self, prefix: &str, out: &mut String) {
-        for (status, category, text) in self.log.take() {
-            let text = text.replace(['\t', '\n'], " ");
-            let _ = writeln!(out, "message\t{prefix}\t{status}\t{category}\t{text}");
-        }
+    fn log(&self) -> &Log {
+        &self.log
     }
 
     fn serialize(&self) -> Result<Vec<u8>, String> {
@@ -356,70 +398,89 @@ impl<'a> Instance<'a> {
     }
 }
 
+/// The platform of the report in `dir`.
+fn platform_of(dir: &Path) -> Result<String, String> {
+    std::fs::read_to_string(dir.join("report.txt"))
+        .ok()
+        .and_then(|r| {
+            r.lines()
+                .next()
+                .and_then(|l| l.strip_prefix("platform\t"))
+                .map(str::to_string)
+        })
+        .ok_or_else(|| format!("{}: no report.txt", dir.display()))
+}
+
+/// The cases of FMU `id` (instances made by `new`): the state of the first saved at 1 s into
+/// `<out_dir>/<id>.blob`, then each `restore` directory's blob of `id` restored.
+fn run_cases<'a, S: Slave + 'a>(
+    id: &str,
+    cases: &[Case],
+    new: impl Fn(&str) -> Result<S, String>,
+    (out_dir, restore): (&Path, &[PathBuf]),
+    out: &mut String,
+) -> Result<(), String> {
+    for (i, case) in cases.iter().enumerate() {
+        let name = format!("{id}/{}", case.name);
+        let inst = new(&name)?;
+        initialize(&inst, case)?;
+        if i == 0 {
+            run(&inst, &name, case.inputs, (0, SAVE_AT), out)?;
+            inst.outputs(&format!("saved\t{name}"), out)?;
+            let path = out_dir.join(format!("{id}.blob"));
+            std::fs::write(&path, inst.serialize()?)
+                .map_err(|e| format!("{}: {e}", path.display()))?;
+            run(&inst, &name, case.inputs, (SAVE_AT, STEPS), out)?;
+        } else {
+            run(&inst, &name, case.inputs, (0, STEPS), out)?;
+        }
+        inst.outputs(&format!("end\t{name}"), out)?;
+        messages(&inst, &name, out);
+    }
+    let case = &cases[0];
+    for dir in restore {
+        let from = platform_of(dir)?;
+        let path = dir.join(format!("{id}.blob"));
+        let blob = std::fs::read(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let name = format!("{id}/{}", case.name);
+        let inst = new(&format!("{name} from {from}"))?;
+        inst.restore(&blob)?;
+        let prefix = format!("{name}\t{from}");
+        inst.outputs(&format!("restored\t{prefix}"), out)?;
+        let again = inst.serialize()?;
+        let _ = writeln!(out, "reserialized\t{prefix}\t{}", again == blob);
+        let mut trace = String::new();
+        run(&inst, &name, case.inputs, (SAVE_AT, STEPS), &mut trace)?;
+        inst.outputs(&format!("restored_end\t{prefix}"), out)?;
+        messages(&inst, &format!("{name} from {from}"), out);
+    }
+    Ok(())
+}
+
 fn report(fmu_dir: &Path, out_dir: &Path, restore: &[PathBuf]) -> Result<String, String> {
     let mut out = String::new();
     let _ = writeln!(out, "platform\t{}", PLATFORM.0);
     for (id, cases) in FMUS {
         let fmu = Fmu::load(fmu_dir, id)?;
         let _ = writeln!(out, "fmu\t{id}\tguid\t{}", fmu.guid);
-        let _ = writeln!(
-            out,
-            "fmu\t{id}\ttypes_platform\t{}",
-            c_str(
-                // SAFETY: no arguments, a static string.
-                unsafe { (fmu.f.GetTypesPlatform)() }
-            )
-        );
-        // SAFETY: as above.
-        let _ = writeln!(
-            out,
-            "fmu\t{id}\tversion\t{}",
-            c_str(unsafe { (fmu.f.GetVersion)() })
-        );
+        // SAFETY (both): no arguments, a static string.
+        let types_platform = c_str(unsafe { (fmu.f.GetTypesPlatform)() });
+        let version = c_str(unsafe { (fmu.f.GetVersion)() });
+        let _ = writeln!(out, "fmu\t{id}\ttypes_platform\t{types_platform}");
+        let _ = writeln!(out, "fmu\t{id}\tversion\t{version}");
         let _ = writeln!(out, "fmu\t{id}\tresource_uri\t{}", fmu.resource_uri());
-        for (i, case) in cases.iter().enumerate() {
-            let name = format!("{id}/{}", case.name);
-            let inst = Instance::new(&fmu, &name)?;
-            inst.initialize(case)?;
-            if i == 0 {
-                inst.run(&name, case.inputs, 0, SAVE_AT, &mut out)?;
-                inst.outputs(&format!("saved\t{name}"), &mut out)?;
-                let blob = inst.serialize()?;
-                let path = out_dir.join(format!("{id}.blob"));
-                std::fs::write(&path, blob).map_err(|e| format!("{}: {e}", path.display()))?;
-                inst.run(&name, case.inputs, SAVE_AT, STEPS, &mut out)?;
-            } else {
-                inst.run(&name, case.inputs, 0, STEPS, &mut out)?;
-            }
-            inst.outputs(&format!("end\t{name}"), &mut out)?;
-            inst.messages(&name, &mut out);
-        }
-        let case = &cases[0];
-        for dir in restore {
-            let from = std::fs::read_to_string(dir.join("report.txt"))
-                .ok()
-                .and_then(|r| {
-                    r.lines()
-                        .next()
-                        .and_then(|l| l.strip_prefix("platform\t"))
-                        .map(str::to_string)
-                })
-                .ok_or_else(|| format!("{}: no report.txt", dir.display()))?;
-            let path = dir.join(format!("{id}.blob"));
-            let blob = std::fs::read(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-            let name = format!("{id}/{}", case.name);
-            let inst = Instance::new(&fmu, &format!("{name} from {from}"))?;
-            inst.restore(&blob)?;
-            let prefix = format!("{name}\t{from}");
-            inst.outputs(&format!("restored\t{prefix}"), &mut out)?;
-            let again = inst.serialize()?;
-            let _ = writeln!(out, "reserialized\t{prefix}\t{}", again == blob);
-            let mut trace = String::new();
-            inst.run(&name, case.inputs, SAVE_AT, STEPS, &mut trace)?;
-            inst.outputs(&format!("restored_end\t{prefix}"), &mut out)?;
-            inst.messages(&format!("{name} from {from}"), &mut out);
-        }
+        let new = |name: &str| Instance::new(&fmu, name);
+        run_cases(id, cases, new, (out_dir, restore), &mut out)?;
     }
+    let fmu = Fmu3::load(fmu_dir, "FrictionWedge")?;
+    let id = FMI3_ID;
+    let _ = writeln!(out, "fmu\t{id}\tinstantiation_token\t{}", fmu.token);
+    // SAFETY: no arguments, a static string.
+    let version = c_str(unsafe { (fmu.f.GetVersion)() });
+    let _ = writeln!(out, "fmu\t{id}\tversion\t{version}");
+    let _ = writeln!(out, "fmu\t{id}\tresource_path\t{}", fmu.resource_path());
+    let new = |name: &str| Instance3::new(&fmu, name);
+    run_cases(id, FRICTION_WEDGE, new, (out_dir, restore), &mut out)?;
     Ok(out)
 }
 

@@ -413,7 +413,7 @@ fn platform_of(dir: &Path) -> Result<String, String> {
 
 /// The cases of FMU `id` (instances made by `new`): the state of the first saved at 1 s into
 /// `<out_dir>/<id>.blob`, then each `restore` directory's blob of `id` restored.
-fn run_cases<'a, S: Slave + 'a>(
+fn run_cases<S: Slave>(
     id: &str,
     cases: &[Case],
     new: impl Fn(&str) -> Result<S, String>,

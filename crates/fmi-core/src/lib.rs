@@ -10,6 +10,7 @@ mod codes;
 mod declare;
 mod log;
 mod model;
+mod saved_states;
 pub mod state_blob;
 pub mod variables;
 
@@ -18,6 +19,7 @@ pub use model::{
     transactional_step, CoSimulation, DiscreteUpdate, Experiment, Interface, Model, ModelExchange,
     StepEnd, StepReport, StepStop,
 };
+pub use saved_states::SavedStates;
 
 /// The model's part of `generationTool` in a [`variables::ModelInfo`]: the name and version of
 /// the crate that invokes it (expanded there); each front end adds its own name.

@@ -1,68 +1,61 @@
-//! FMU states: get, set, free, serialize, deserialize.
+//! FMU states: get, set, free, serialize, deserialize; the states themselves are
+//! `fmi_core::SavedStates` of the instance.
 
 use super::*;
+
+/// The blob of the live state `state` of `i`, or the refusal of `function`.
+fn saved<'a, M: Fmi2Model>(
+    i: &'a Instance<M>,
+    function: &str,
+    state: fmi2FMUstate,
+) -> Result<&'a [u8], Status> {
+    i.saved_states.blob(state as usize).ok_or_else(|| {
+        i.error(
+            function,
+            "FMUstate is NULL or not a state of this instance (already freed?)",
+        )
+    })
+}
 
 pub unsafe fn fmi2GetFMUstate<M: Fmi2Model>(
     c: fmi2Component,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
+    const F: &str = "fmi2GetFMUstate";
     unsafe {
-        with::<M>(c, "fmi2GetFMUstate", |i| {
-            if let Err(s) = i.check("fmi2GetFMUstate", crate::instance::allowed::NOT_FATAL) {
+        with::<M>(c, F, |i| {
+            if let Err(s) = i.check(F, crate::instance::allowed::NOT_FATAL) {
                 return s;
             }
             if FMUstate.is_null() {
-                return i.error("fmi2GetFMUstate", "FMUstate is NULL");
+                return i.error(F, "FMUstate is NULL");
             }
             let blob = i.snapshot();
-            let existing = *FMUstate as usize;
-            if existing != 0 && i.saved_states.contains(&existing) {
-                // SAFETY: a live state of this instance.
-                (*(existing as *mut SavedState)).blob = blob;
-                return Status::Ok;
+            match i.saved_states.store(*FMUstate as usize, blob) {
+                Some(p) => {
+                    *FMUstate = p as fmi2FMUstate;
+                    Status::Ok
+                }
+                None => i.error(F, "*FMUstate is not NULL and not a state of this instance"),
             }
-            if existing != 0 {
-                return i.error(
-                    "fmi2GetFMUstate",
-                    "*FMUstate is not NULL and not a state of this instance",
-                );
-            }
-            let p = Box::into_raw(Box::new(SavedState { blob }));
-            i.saved_states.insert(p as usize);
-            *FMUstate = p as fmi2FMUstate;
-            Status::Ok
         })
     }
-}
-
-pub(super) unsafe fn saved<'a, M: Fmi2Model>(
-    i: &Instance<M>,
-    f: &str,
-    state: fmi2FMUstate,
-) -> Result<&'a SavedState, Status> {
-    if state.is_null() || !i.saved_states.contains(&(state as usize)) {
-        return Err(i.error(
-            f,
-            "FMUstate is NULL or not a state of this instance (already freed?)",
-        ));
-    }
-    // SAFETY: a live state of this instance.
-    Ok(unsafe { &*(state as *const SavedState) })
 }
 
 pub unsafe fn fmi2SetFMUstate<M: Fmi2Model>(
     c: fmi2Component,
     FMUstate: fmi2FMUstate,
 ) -> fmi2Status {
+    const F: &str = "fmi2SetFMUstate";
     unsafe {
-        with::<M>(c, "fmi2SetFMUstate", |i| {
-            if let Err(s) = i.check("fmi2SetFMUstate", crate::instance::allowed::NOT_FATAL) {
+        with::<M>(c, F, |i| {
+            if let Err(s) = i.check(F, crate::instance::allowed::NOT_FATAL) {
                 return s;
             }
-            match saved::<M>(i, "fmi2SetFMUstate", FMUstate) {
-                Ok(s) => {
-                    let blob = s.blob.clone();
-                    i.restore("fmi2SetFMUstate", &blob)
+            match saved(i, F, FMUstate) {
+                Ok(blob) => {
+                    let blob = blob.to_vec();
+                    i.restore(F, &blob)
                 }
                 Err(s) => s,
             }
@@ -74,20 +67,15 @@ pub unsafe fn fmi2FreeFMUstate<M: Fmi2Model>(
     c: fmi2Component,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
+    const F: &str = "fmi2FreeFMUstate";
     unsafe {
-        with::<M>(c, "fmi2FreeFMUstate", |i| {
+        with::<M>(c, F, |i| {
             if FMUstate.is_null() || (*FMUstate).is_null() {
                 return Status::Ok;
             }
-            let p = *FMUstate as usize;
-            if !i.saved_states.remove(&p) {
-                return i.error(
-                    "fmi2FreeFMUstate",
-                    "not a state of this instance (already freed?)",
-                );
+            if !i.saved_states.free(*FMUstate as usize) {
+                return i.error(F, "not a state of this instance (already freed?)");
             }
-            // SAFETY: removed from the live set exactly once.
-            drop(Box::from_raw(p as *mut SavedState));
             *FMUstate = std::ptr::null_mut();
             Status::Ok
         })
@@ -99,14 +87,15 @@ pub unsafe fn fmi2SerializedFMUstateSize<M: Fmi2Model>(
     FMUstate: fmi2FMUstate,
     size: *mut usize,
 ) -> fmi2Status {
+    const F: &str = "fmi2SerializedFMUstateSize";
     unsafe {
-        with::<M>(c, "fmi2SerializedFMUstateSize", |i| {
+        with::<M>(c, F, |i| {
             if size.is_null() {
-                return i.error("fmi2SerializedFMUstateSize", "size is NULL");
+                return i.error(F, "size is NULL");
             }
-            match saved::<M>(i, "fmi2SerializedFMUstateSize", FMUstate) {
-                Ok(s) => {
-                    *size = s.blob.len();
+            match saved(i, F, FMUstate) {
+                Ok(blob) => {
+                    *size = blob.len();
                     Status::Ok
                 }
                 Err(s) => s,
@@ -121,26 +110,23 @@ pub unsafe fn fmi2SerializeFMUstate<M: Fmi2Model>(
     serializedState: *mut fmi2Byte,
     size: usize,
 ) -> fmi2Status {
+    const F: &str = "fmi2SerializeFMUstate";
     unsafe {
-        with::<M>(c, "fmi2SerializeFMUstate", |i| {
-            let s = match saved::<M>(i, "fmi2SerializeFMUstate", FMUstate) {
-                Ok(s) => s,
-                Err(st) => return st,
+        with::<M>(c, F, |i| {
+            let blob = match saved(i, F, FMUstate) {
+                Ok(blob) => blob,
+                Err(s) => return s,
             };
-            if size < s.blob.len() || serializedState.is_null() {
+            if size < blob.len() || serializedState.is_null() {
                 return i.error(
-                    "fmi2SerializeFMUstate",
+                    F,
                     &format!(
                         "buffer of {size} bytes is NULL or smaller than the state ({} bytes)",
-                        s.blob.len()
+                        blob.len()
                     ),
                 );
             }
-            std::ptr::copy_nonoverlapping(
-                s.blob.as_ptr(),
-                serializedState as *mut u8,
-                s.blob.len(),
-            );
+            std::ptr::copy_nonoverlapping(blob.as_ptr(), serializedState.cast::<u8>(), blob.len());
             Status::Ok
         })
     }
@@ -152,27 +138,32 @@ pub unsafe fn fmi2DeSerializeFMUstate<M: Fmi2Model>(
     size: usize,
     FMUstate: *mut fmi2FMUstate,
 ) -> fmi2Status {
+    const F: &str = "fmi2DeSerializeFMUstate";
     unsafe {
-        with::<M>(c, "fmi2DeSerializeFMUstate", |i| {
+        with::<M>(c, F, |i| {
             if FMUstate.is_null() {
-                return i.error("fmi2DeSerializeFMUstate", "FMUstate is NULL");
+                return i.error(F, "FMUstate is NULL");
             }
-            let Some(bytes) = slice(serializedState as *const u8, size) else {
-                return i.error("fmi2DeSerializeFMUstate", "serializedState is NULL");
+            let Some(bytes) = slice(serializedState.cast::<u8>(), size) else {
+                return i.error(F, "serializedState is NULL");
             };
             if let Err(e) = Instance::<M>::check_blob(bytes) {
-                return i.error("fmi2DeSerializeFMUstate", &e);
+                return i.error(F, &e);
             }
-            let blob = bytes.to_vec();
+            // Into the given state if it is one of this instance's, else a new one.
             let existing = *FMUstate as usize;
-            if existing != 0 && i.saved_states.contains(&existing) {
-                (*(existing as *mut SavedState)).blob = blob;
-                return Status::Ok;
+            let existing = if i.saved_states.contains(existing) {
+                existing
+            } else {
+                0
+            };
+            match i.saved_states.store(existing, bytes.to_vec()) {
+                Some(p) => {
+                    *FMUstate = p as fmi2FMUstate;
+                    Status::Ok
+                }
+                None => i.error(F, "the state could not be stored"),
             }
-            let p = Box::into_raw(Box::new(SavedState { blob }));
-            i.saved_states.insert(p as usize);
-            *FMUstate = p as fmi2FMUstate;
-            Status::Ok
         })
     }
 }

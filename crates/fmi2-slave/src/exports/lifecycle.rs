@@ -110,11 +110,8 @@ pub unsafe fn fmi2FreeInstance<M: Fmi2Model>(c: fmi2Component) {
             .unwrap_or(false);
         if removed {
             // SAFETY: created by fmi2Instantiate, removed from the live set exactly once.
-            let inst = unsafe { Box::from_raw(c as *mut Instance<M>) };
-            for p in &inst.saved_states {
-                // SAFETY: states handed out by this instance and not yet freed.
-                drop(unsafe { Box::from_raw(*p as *mut SavedState) });
-            }
+            // Its FMU states go with it (`SavedStates` frees them).
+            drop(unsafe { Box::from_raw(c as *mut Instance<M>) });
         }
     }));
 }

@@ -13,7 +13,7 @@ use std::sync::Mutex;
 
 use crate::abi::*;
 
-use crate::instance::{EventInfo, Instance, SavedState, Status};
+use crate::instance::{EventInfo, Instance, Status};
 use crate::logging::Logger;
 use crate::Fmi2Model;
 use fmi_core::variables::{BaseType, ModelInfo};

@@ -2,8 +2,6 @@
 //! the interface it was instantiated for (Co-Simulation here, Model Exchange's own calls in
 //! `model_exchange.rs`).
 
-use std::collections::HashSet;
-
 use serde::{Deserialize, Serialize};
 
 use fmi_core::state_blob;
@@ -23,12 +21,6 @@ use crate::Fmi2Model;
 /// Format version of the serialized instance state.
 pub const STATE_FORMAT_VERSION: u16 = 2;
 
-/// A saved FMU state handed to the host as an opaque pointer.
-pub struct SavedState {
-    /// The serialized snapshot.
-    pub blob: Vec<u8>,
-}
-
 /// One instance.
 pub struct Instance<M: Fmi2Model> {
     /// Logger of this instance.
@@ -42,7 +34,7 @@ pub struct Instance<M: Fmi2Model> {
     terminated: bool,
     last_successful_time: f64,
     /// Addresses of the FMU states this instance handed out and has not freed.
-    pub saved_states: HashSet<usize>,
+    pub saved_states: fmi_core::SavedStates,
     /// Position in `M::info().variables` of each value reference up to the largest
     /// (`u16::MAX`: none), for a lookup without a search.
     index: Box<[u16]>,
@@ -73,7 +65,7 @@ impl<M: Fmi2Model> Instance<M> {
             experiment: Experiment::starting_at(0.0),
             terminated: false,
             last_successful_time: 0.0,
-            saved_states: HashSet::new(),
+            saved_states: fmi_core::SavedStates::default(),
             index: variable_index(M::info().variables),
         }
     }

@@ -1,68 +1,61 @@
-//! FMU states: get, set, free, serialize, deserialize.
+//! FMU states: get, set, free, serialize, deserialize; the states themselves are
+//! `fmi_core::SavedStates` of the instance.
 
 use super::*;
+
+/// The blob of the live state `state` of `i`, or the refusal of `function`.
+fn saved<'a, M: Fmi3Model>(
+    i: &'a Instance<M>,
+    function: &str,
+    state: fmi3FMUState,
+) -> Result<&'a [u8], Status> {
+    i.saved_states.blob(state as usize).ok_or_else(|| {
+        i.error(
+            function,
+            "FMUState is NULL or not a state of this instance (already freed?)",
+        )
+    })
+}
 
 pub unsafe fn fmi3GetFMUState<M: Fmi3Model>(
     instance: fmi3Instance,
     FMUState: *mut fmi3FMUState,
 ) -> fmi3Status {
+    const F: &str = "fmi3GetFMUState";
     unsafe {
-        with::<M>(instance, "fmi3GetFMUState", |i| {
-            if let Err(s) = i.check("fmi3GetFMUState", crate::instance::allowed::NOT_FATAL) {
+        with::<M>(instance, F, |i| {
+            if let Err(s) = i.check(F, crate::instance::allowed::NOT_FATAL) {
                 return s;
             }
             if FMUState.is_null() {
-                return i.error("fmi3GetFMUState", "FMUState is NULL");
+                return i.error(F, "FMUState is NULL");
             }
             let blob = i.snapshot();
-            let existing = *FMUState as usize;
-            if existing != 0 && i.saved_states.contains(&existing) {
-                // SAFETY: a live state of this instance.
-                (*(existing as *mut SavedState)).blob = blob;
-                return Status::Ok;
+            match i.saved_states.store(*FMUState as usize, blob) {
+                Some(p) => {
+                    *FMUState = p as fmi3FMUState;
+                    Status::Ok
+                }
+                None => i.error(F, "*FMUState is not NULL and not a state of this instance"),
             }
-            if existing != 0 {
-                return i.error(
-                    "fmi3GetFMUState",
-                    "*FMUState is not NULL and not a state of this instance",
-                );
-            }
-            let p = Box::into_raw(Box::new(SavedState { blob }));
-            i.saved_states.insert(p as usize);
-            *FMUState = p as fmi3FMUState;
-            Status::Ok
         })
     }
-}
-
-pub(super) unsafe fn saved<'a, M: Fmi3Model>(
-    i: &Instance<M>,
-    f: &str,
-    state: fmi3FMUState,
-) -> Result<&'a SavedState, Status> {
-    if state.is_null() || !i.saved_states.contains(&(state as usize)) {
-        return Err(i.error(
-            f,
-            "FMUState is NULL or not a state of this instance (already freed?)",
-        ));
-    }
-    // SAFETY: a live state of this instance.
-    Ok(unsafe { &*(state as *const SavedState) })
 }
 
 pub unsafe fn fmi3SetFMUState<M: Fmi3Model>(
     instance: fmi3Instance,
     FMUState: fmi3FMUState,
 ) -> fmi3Status {
+    const F: &str = "fmi3SetFMUState";
     unsafe {
-        with::<M>(instance, "fmi3SetFMUState", |i| {
-            if let Err(s) = i.check("fmi3SetFMUState", crate::instance::allowed::NOT_FATAL) {
+        with::<M>(instance, F, |i| {
+            if let Err(s) = i.check(F, crate::instance::allowed::NOT_FATAL) {
                 return s;
             }
-            match saved::<M>(i, "fmi3SetFMUState", FMUState) {
-                Ok(s) => {
-                    let blob = s.blob.clone();
-                    i.restore("fmi3SetFMUState", &blob)
+            match saved(i, F, FMUState) {
+                Ok(blob) => {
+                    let blob = blob.to_vec();
+                    i.restore(F, &blob)
                 }
                 Err(s) => s,
             }
@@ -74,20 +67,15 @@ pub unsafe fn fmi3FreeFMUState<M: Fmi3Model>(
     instance: fmi3Instance,
     FMUState: *mut fmi3FMUState,
 ) -> fmi3Status {
+    const F: &str = "fmi3FreeFMUState";
     unsafe {
-        with::<M>(instance, "fmi3FreeFMUState", |i| {
+        with::<M>(instance, F, |i| {
             if FMUState.is_null() || (*FMUState).is_null() {
                 return Status::Ok;
             }
-            let p = *FMUState as usize;
-            if !i.saved_states.remove(&p) {
-                return i.error(
-                    "fmi3FreeFMUState",
-                    "not a state of this instance (already freed?)",
-                );
+            if !i.saved_states.free(*FMUState as usize) {
+                return i.error(F, "not a state of this instance (already freed?)");
             }
-            // SAFETY: removed from the live set exactly once.
-            drop(Box::from_raw(p as *mut SavedState));
             *FMUState = std::ptr::null_mut();
             Status::Ok
         })
@@ -99,14 +87,15 @@ pub unsafe fn fmi3SerializedFMUStateSize<M: Fmi3Model>(
     FMUState: fmi3FMUState,
     size: *mut usize,
 ) -> fmi3Status {
+    const F: &str = "fmi3SerializedFMUStateSize";
     unsafe {
-        with::<M>(instance, "fmi3SerializedFMUStateSize", |i| {
+        with::<M>(instance, F, |i| {
             if size.is_null() {
-                return i.error("fmi3SerializedFMUStateSize", "size is NULL");
+                return i.error(F, "size is NULL");
             }
-            match saved::<M>(i, "fmi3SerializedFMUStateSize", FMUState) {
-                Ok(s) => {
-                    *size = s.blob.len();
+            match saved(i, F, FMUState) {
+                Ok(blob) => {
+                    *size = blob.len();
                     Status::Ok
                 }
                 Err(s) => s,
@@ -121,22 +110,23 @@ pub unsafe fn fmi3SerializeFMUState<M: Fmi3Model>(
     serializedState: *mut fmi3Byte,
     size: usize,
 ) -> fmi3Status {
+    const F: &str = "fmi3SerializeFMUState";
     unsafe {
-        with::<M>(instance, "fmi3SerializeFMUState", |i| {
-            let s = match saved::<M>(i, "fmi3SerializeFMUState", FMUState) {
-                Ok(s) => s,
-                Err(st) => return st,
+        with::<M>(instance, F, |i| {
+            let blob = match saved(i, F, FMUState) {
+                Ok(blob) => blob,
+                Err(s) => return s,
             };
-            if size < s.blob.len() || serializedState.is_null() {
+            if size < blob.len() || serializedState.is_null() {
                 return i.error(
-                    "fmi3SerializeFMUState",
+                    F,
                     &format!(
                         "buffer of {size} bytes is NULL or smaller than the state ({} bytes)",
-                        s.blob.len()
+                        blob.len()
                     ),
                 );
             }
-            std::ptr::copy_nonoverlapping(s.blob.as_ptr(), serializedState, s.blob.len());
+            std::ptr::copy_nonoverlapping(blob.as_ptr(), serializedState.cast::<u8>(), blob.len());
             Status::Ok
         })
     }
@@ -148,27 +138,32 @@ pub unsafe fn fmi3DeserializeFMUState<M: Fmi3Model>(
     size: usize,
     FMUState: *mut fmi3FMUState,
 ) -> fmi3Status {
+    const F: &str = "fmi3DeserializeFMUState";
     unsafe {
-        with::<M>(instance, "fmi3DeserializeFMUState", |i| {
+        with::<M>(instance, F, |i| {
             if FMUState.is_null() {
-                return i.error("fmi3DeserializeFMUState", "FMUState is NULL");
+                return i.error(F, "FMUState is NULL");
             }
-            let Some(bytes) = slice(serializedState, size) else {
-                return i.error("fmi3DeserializeFMUState", "serializedState is NULL");
+            let Some(bytes) = slice(serializedState.cast::<u8>(), size) else {
+                return i.error(F, "serializedState is NULL");
             };
             if let Err(e) = Instance::<M>::check_blob(bytes) {
-                return i.error("fmi3DeserializeFMUState", &e);
+                return i.error(F, &e);
             }
-            let blob = bytes.to_vec();
+            // Into the given state if it is one of this instance's, else a new one.
             let existing = *FMUState as usize;
-            if existing != 0 && i.saved_states.contains(&existing) {
-                (*(existing as *mut SavedState)).blob = blob;
-                return Status::Ok;
+            let existing = if i.saved_states.contains(existing) {
+                existing
+            } else {
+                0
+            };
+            match i.saved_states.store(existing, bytes.to_vec()) {
+                Some(p) => {
+                    *FMUState = p as fmi3FMUState;
+                    Status::Ok
+                }
+                None => i.error(F, "the state could not be stored"),
             }
-            let p = Box::into_raw(Box::new(SavedState { blob }));
-            i.saved_states.insert(p as usize);
-            *FMUState = p as fmi3FMUState;
-            Status::Ok
         })
     }
 }

@@ -165,11 +165,8 @@ pub unsafe fn fmi3FreeInstance<M: Fmi3Model>(instance: fmi3Instance) {
             .unwrap_or(false);
         if removed {
             // SAFETY: created by fmi3InstantiateCoSimulation, removed from the set once.
-            let inst = unsafe { Box::from_raw(instance as *mut Instance<M>) };
-            for p in &inst.saved_states {
-                // SAFETY: states handed out by this instance and not yet freed.
-                drop(unsafe { Box::from_raw(*p as *mut SavedState) });
-            }
+            // Its FMU states go with it (`SavedStates` frees them).
+            drop(unsafe { Box::from_raw(instance as *mut Instance<M>) });
         }
     }));
 }

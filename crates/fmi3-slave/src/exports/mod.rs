@@ -12,7 +12,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::sync::Mutex;
 
 use crate::abi::*;
-use crate::instance::{Instance, MachineState, SavedState, Status};
+use crate::instance::{Instance, MachineState, Status};
 use crate::Fmi3Model;
 use fmi_core::variables::ModelInfo;
 use fmi_core::LogCategory;

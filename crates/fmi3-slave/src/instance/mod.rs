@@ -2,8 +2,6 @@
 //! contract (life cycle in `lifecycle.rs`, values in `values.rs`, the step in `step.rs`,
 //! derivatives in `derivatives.rs`, the FMU state in `snapshot.rs`).
 
-use std::collections::HashSet;
-
 use fmi_core::variables::Variable;
 use fmi_core::{Experiment, Interface, LogCategory};
 
@@ -21,12 +19,6 @@ use super::model_description::TIME_REFERENCE;
 use super::model_description::{indicator_index, with_article, Fmi3Type, INDICATOR, TIME};
 use crate::Fmi3Model;
 
-/// A saved FMU state handed to the host as an opaque pointer.
-pub struct SavedState {
-    /// The serialized snapshot.
-    pub blob: Vec<u8>,
-}
-
 /// One instance.
 pub struct Instance<M: Fmi3Model> {
     /// Logger of this instance.
@@ -38,7 +30,7 @@ pub struct Instance<M: Fmi3Model> {
     model: M,
     experiment: Experiment,
     /// Addresses of the FMU states this instance handed out and has not freed.
-    pub saved_states: HashSet<usize>,
+    pub saved_states: fmi_core::SavedStates,
 }
 
 impl<M: Fmi3Model> Instance<M> {
@@ -50,7 +42,7 @@ impl<M: Fmi3Model> Instance<M> {
             interface,
             model: M::new(interface),
             experiment: Experiment::starting_at(0.0),
-            saved_states: HashSet::new(),
+            saved_states: fmi_core::SavedStates::default(),
         }
     }
 

@@ -91,7 +91,7 @@ MUTANTS = [
     Mutant("car-body-operators-reused-too-widely", "crates/vehicle/src/car_body/mod.rs",
            "let tolerance = 4.0 * f64::EPSILON * (self.time.abs() + h);",
            "let tolerance = 1e-5 * h;", "rust"),
-    Mutant("communication-point-tolerance", "crates/fmi2-slave/src/instance/mod.rs",
+    Mutant("communication-point-tolerance", "crates/fmi-core/src/checks.rs",
            "(tc - t).abs() <= 1e-9 * t.abs().max(1.0)", "(tc - t).abs() <= 1e-3 * t.abs().max(1.0)"),
 ]
 

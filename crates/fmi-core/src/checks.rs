@@ -62,6 +62,35 @@ pub fn input_derivative(order: i32, max: i32, v: f64) -> Result<(usize, f64), St
     Ok((order as usize - 1, v))
 }
 
+/// The length of a Co-Simulation step from `tc` over `h` for a model at time `t` (finite) with
+/// the experiment's `stop` time: `(tc + h) - t`, so that the step ends at `tc + h` even where
+/// `tc` differs from `t` by rounding. Refused: `h` not finite and > 0, `tc` more than 1e-9
+/// relative off `t` (NaN or infinite included), `tc + h` past `stop`.
+#[inline]
+pub fn step_length(tc: f64, h: f64, t: f64, stop: Option<f64>) -> Result<f64, String> {
+    // (Plain comparisons: NaN fails them.)
+    if !(h > 0.0 && h < f64::INFINITY) {
+        return Err(format!(
+            "communicationStepSize = {h} must be finite and > 0"
+        ));
+    }
+    let on_time = (tc - t).abs() <= 1e-9 * t.abs().max(1.0);
+    if !on_time {
+        return Err(format!(
+            "currentCommunicationPoint = {tc} is not the current time {t}"
+        ));
+    }
+    if let Some(stop) = stop {
+        if tc + h > stop + 1e-9 * stop.abs().max(1.0) {
+            return Err(format!(
+                "the step to {} goes past stopTime = {stop}",
+                tc + h
+            ));
+        }
+    }
+    Ok((tc + h) - t)
+}
+
 /// A model's state as bytes: its format `version`, then `value` (postcard). The generic layer
 /// wraps this in the checksummed FMU-state blob.
 pub fn save_model_state<T: Serialize>(version: u16, value: &T) -> Vec<u8> {

@@ -438,31 +438,10 @@ impl<M: Fmi2Model> Instance<M> {
             return s;
         }
         let t = self.model.time();
-        // (Two comparisons: NaN fails both.)
-        if !(h > 0.0 && h < f64::INFINITY) {
-            return self.error(
-                F,
-                &format!("communicationStepSize = {h} must be finite and > 0"),
-            );
-        }
-        // t is finite: a NaN or infinite tc fails the comparison.
-        let on_time = (tc - t).abs() <= 1e-9 * t.abs().max(1.0);
-        if !on_time {
-            return self.error(
-                F,
-                &format!("currentCommunicationPoint = {tc} is not the current time {t}"),
-            );
-        }
-        if let Some(stop) = self.experiment.stop_time {
-            if tc + h > stop + 1e-9 * stop.abs().max(1.0) {
-                return self.error(
-                    F,
-                    &format!("the step to {} goes past stopTime = {stop}", tc + h),
-                );
-            }
-        }
-        // tc may differ from the internal time by rounding: the step ends at tc + h.
-        let h_eff = (tc + h) - t;
+        let h_eff = match fmi_core::checks::step_length(tc, h, t, self.experiment.stop_time) {
+            Ok(h_eff) => h_eff,
+            Err(e) => return self.error(F, &e),
+        };
         // A refused step leaves the model exactly as it was (the host may correct the inputs
         // and go on): `CoSimulation::do_step` is a transaction.
         match self.model.do_step(h_eff, StepStop::AtTarget, &self.logger) {

@@ -16,31 +16,6 @@ pub struct StepOutcome {
 }
 
 impl<M: Fmi3Model> Instance<M> {
-    /// Checks the arguments of fmi3DoStep; the step's length from the model's time.
-    fn step_length(&self, tc: f64, h: f64) -> Result<f64, String> {
-        let t = self.model.time();
-        if !(h.is_finite() && h > 0.0) {
-            return Err(format!(
-                "communicationStepSize = {h} must be finite and > 0"
-            ));
-        }
-        if !tc.is_finite() || (tc - t).abs() > 1e-9 * t.abs().max(1.0) {
-            return Err(format!(
-                "currentCommunicationPoint = {tc} is not the current time {t}"
-            ));
-        }
-        if let Some(stop) = self.experiment.stop_time {
-            if tc + h > stop + 1e-9 * stop.abs().max(1.0) {
-                return Err(format!(
-                    "the step to {} goes past stopTime = {stop}",
-                    tc + h
-                ));
-            }
-        }
-        // tc may differ from the internal time by rounding: the step ends at tc + h.
-        Ok((tc + h) - t)
-    }
-
     /// fmi3DoStep: events are handled inside the step (`StepStop::AtTarget`), as fmi2DoStep
     /// does; a refused step leaves the model as it was.
     pub fn do_step(&mut self, tc: f64, h: f64, outcome: &mut StepOutcome) -> Status {
@@ -51,7 +26,8 @@ impl<M: Fmi3Model> Instance<M> {
         if let Err(s) = checked {
             return s;
         }
-        let h_eff = match self.step_length(tc, h) {
+        let t = self.model.time();
+        let h_eff = match fmi_core::checks::step_length(tc, h, t, self.experiment.stop_time) {
             Ok(h) => h,
             Err(e) => return self.error(F, &e),
         };
